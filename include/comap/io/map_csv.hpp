@@ -1,0 +1,89 @@
+/// @file
+/// The study's map CSV (header Type,ID,X,Y,Orientation): to a stream, a string or a file written whole.
+#pragma once
+
+#include <comap/result.hpp>
+#include <comap/shared_map.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+#include <string>
+
+namespace comap::io {
+
+/// Options of writeMapCsv().
+struct MapCsvOptions {
+  int precision = 3;  ///< digits after the decimal point for X, Y [m] and Orientation [rad]
+};
+
+/// @brief A CSV field as RFC 4180 wants it: quoted, with quotes doubled, if it holds , " or a newline.
+inline std::string csvField(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (const char ch : text) {
+    if (ch == '"') quoted += '"';
+    quoted += ch;
+  }
+  return quoted + '"';
+}
+
+/// @brief Write the map: the header, then `Robot,name,x,y,heading` for each localized robot (in
+/// the order added; heading in (-pi, pi]), `KnownLandmark,id,x,y,-` (order added) and
+/// `UnknownLandmark,id,x,y,-` (by id, fused). Robots without a pose are left out.
+template <typename Scalar>
+void writeMapCsv(const SharedMap<Scalar>& map, std::ostream& out, const MapCsvOptions& options = {}) {
+  std::ostringstream text;
+  text.imbue(std::locale::classic());
+  text << std::fixed << std::setprecision(options.precision);
+  text << "Type,ID,X,Y,Orientation\n";
+  for (const auto& robot : map.robots()) {
+    if (!robot.estimate) continue;
+    const Pose2<Scalar>& pose = robot.estimate->T_map_robot;
+    text << "Robot," << csvField(robot.name) << ',' << static_cast<double>(pose.x) << ','
+         << static_cast<double>(pose.y) << ',' << static_cast<double>(pose.heading) << '\n';
+  }
+  for (const auto& landmark : map.knownLandmarks().all()) {
+    text << "KnownLandmark," << landmark.id << ',' << static_cast<double>(landmark.p_map.x()) << ','
+         << static_cast<double>(landmark.p_map.y()) << ",-\n";
+  }
+  for (const auto& landmark : map.unknownLandmarks()) {
+    text << "UnknownLandmark," << landmark.id << ',' << static_cast<double>(landmark.p_map.x()) << ','
+         << static_cast<double>(landmark.p_map.y()) << ",-\n";
+  }
+  out << text.str();
+}
+
+/// @brief writeMapCsv() into a string.
+template <typename Scalar> std::string mapCsvString(const SharedMap<Scalar>& map, const MapCsvOptions& options = {}) {
+  std::ostringstream out;
+  writeMapCsv(map, out, options);
+  return out.str();
+}
+
+/// @brief Write the map CSV to @p path whole or not at all: into `path.tmp`, then rename over path.
+/// @return kIoError when the temporary file cannot be written or renamed (it is then removed)
+template <typename Scalar>
+Status writeMapCsvFile(const SharedMap<Scalar>& map, const std::string& path, const MapCsvOptions& options = {}) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
+    if (!file) return Error::kIoError;
+    writeMapCsv(map, file, options);
+    file.flush();
+    if (!file) {
+      file.close();
+      std::remove(temporary.c_str());
+      return Error::kIoError;
+    }
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    std::remove(temporary.c_str());
+    return Error::kIoError;
+  }
+  return {};
+}
+
+}  // namespace comap::io

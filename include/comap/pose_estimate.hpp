@@ -1,0 +1,72 @@
+/// @file
+/// PoseEstimate: a robot pose with its quality, and the Gauss-Newton covariance of a pose.
+#pragma once
+
+#include <comap/correspondence.hpp>
+#include <comap/pose2.hpp>
+#include <comap/types.hpp>
+
+#include <cmath>
+#include <vector>
+
+namespace comap {
+
+/// A robot pose in the map with what it is worth. cov_pose is over (x, y, heading), map frame,
+/// additive perturbation: (x, y, heading)_true = (x, y, heading)_est + delta.
+template <typename Scalar> struct PoseEstimate {
+  Pose2<Scalar> T_map_robot;
+  Matrix3<Scalar> cov_pose = Matrix3<Scalar>::Zero();  ///< inverse Fisher information at the estimate
+  Scalar rms_residual = Scalar(0);    ///< sqrt(mean |p_map - T p_robot|^2) over used landmarks [m]
+  Scalar cost = Scalar(0);            ///< sum of squared Mahalanobis residuals r^T W r
+  int num_used = 0;                   ///< correspondences that entered the estimate
+  std::vector<LandmarkId> used;       ///< their ids
+  std::vector<LandmarkId> rejected;   ///< ids left out (degenerate pairs, outliers)
+  int iterations = 0;                 ///< iterations of an iterative solver; 0 for closed forms
+};
+
+/// @brief Residual of one correspondence at pose T: r = p_map - (R p_robot + t), and its covariance
+/// W^-1 = R cov_robot R^T + cov_map (notes/estimation.md, section 3.3).
+template <typename Scalar> Vector2<Scalar> residual(const Correspondence<Scalar>& c, const Pose2<Scalar>& T) {
+  return c.p_map - T * c.p_robot;
+}
+
+/// @brief Fisher information of (x, y, heading): I = sum J_i^T W_i J_i, J_i = [I_2 | R S l_i],
+/// S = [0 -1; 1 0], W_i = (R cov_robot_i R^T + cov_map_i)^-1.
+template <typename Scalar>
+Matrix3<Scalar> poseInformation(const std::vector<Correspondence<Scalar>>& correspondences, const Pose2<Scalar>& T) {
+  const Matrix2<Scalar> rotation = T.rotation();
+  Matrix3<Scalar> information = Matrix3<Scalar>::Zero();
+  for (const auto& c : correspondences) {
+    const Matrix2<Scalar> weight =
+        (rotation * c.cov_robot * rotation.transpose() + c.cov_map).inverse();
+    Eigen::Matrix<Scalar, 2, 3> jacobian;
+    jacobian.template leftCols<2>().setIdentity();
+    const Vector2<Scalar> rotated = rotation * c.p_robot;
+    jacobian.col(2) = Vector2<Scalar>(-rotated.y(), rotated.x());
+    information += jacobian.transpose() * weight * jacobian;
+  }
+  return information;
+}
+
+/// @brief Fill cov_pose, rms_residual and cost of @p estimate from the correspondences it used.
+template <typename Scalar>
+void fillPoseQuality(const std::vector<Correspondence<Scalar>>& used, PoseEstimate<Scalar>& estimate) {
+  const Pose2<Scalar>& T = estimate.T_map_robot;
+  const Matrix2<Scalar> rotation = T.rotation();
+  Scalar squared = Scalar(0);
+  Scalar cost = Scalar(0);
+  for (const auto& c : used) {
+    const Vector2<Scalar> r = residual(c, T);
+    squared += r.squaredNorm();
+    cost += r.dot((rotation * c.cov_robot * rotation.transpose() + c.cov_map).inverse() * r);
+  }
+  estimate.num_used = static_cast<int>(used.size());
+  estimate.used.clear();
+  for (const auto& c : used) estimate.used.push_back(c.id);
+  estimate.rms_residual = used.empty() ? Scalar(0) : std::sqrt(squared / Scalar(used.size()));
+  estimate.cost = cost;
+  estimate.cov_pose = poseInformation(used, T).inverse();
+  estimate.cov_pose = Scalar(0.5) * (estimate.cov_pose + estimate.cov_pose.transpose()).eval();
+}
+
+}  // namespace comap

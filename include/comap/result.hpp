@@ -1,0 +1,116 @@
+/// @file
+/// Error codes and Result<T, E>: a value or the reason there is none (std::expected's names).
+#pragma once
+
+#include <cassert>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+/// Programmer-error check; compiled out under NDEBUG. Data-dependent failure is a Result.
+#define COMAP_ASSERT(condition) assert(condition)
+
+namespace comap {
+
+/// Why an operation produced no value. Every enumerator is documented in the README's catalogue.
+enum class Error {
+  kNonFiniteInput,        ///< a NaN or infinite number among the inputs
+  kInvalidSize,           ///< a physical size (mark diameter) that is zero or negative
+  kAngleOutOfRange,       ///< an angular size outside (0, pi)
+  kInvalidDistance,       ///< a distance that is zero or negative
+  kInvalidCovariance,     ///< a covariance that is not symmetric positive definite
+  kInvalidTransform,      ///< a 4x4 transform whose rotation is not orthonormal or last row not 0 0 0 1
+  kTooFewLandmarks,       ///< fewer than the two known landmarks a 2-D pose needs
+  kCoincidentLandmarks,   ///< known landmarks at one point (in the map or as seen by the robot)
+  kDuplicateId,           ///< an id (landmark or robot name) given twice where it must be unique
+  kEmptyInput,            ///< nothing to work on (no angles to average, no sweeps to fuse)
+  kInvalidWeight,         ///< a weight that is negative or non-finite, weights all zero, or a count mismatch
+  kAmbiguousMean,         ///< angles that cancel out (e.g. 0 and pi): no mean direction exists
+  kUnknownRobot,          ///< a robot name the shared map does not hold
+  kRobotNotLocalized,     ///< the robot is in the map but has no pose (see its own error)
+  kIoError,               ///< a file could not be written or renamed into place
+};
+
+/// @return a short English description of @p error, naming the problem.
+constexpr const char* toString(Error error) noexcept {
+  switch (error) {
+    case Error::kNonFiniteInput: return "non-finite input (NaN or Inf)";
+    case Error::kInvalidSize: return "mark size must be positive";
+    case Error::kAngleOutOfRange: return "angular size must lie in (0, pi)";
+    case Error::kInvalidDistance: return "distance must be positive";
+    case Error::kInvalidCovariance: return "covariance is not symmetric positive definite";
+    case Error::kInvalidTransform: return "transform is not a rigid motion";
+    case Error::kTooFewLandmarks: return "fewer than 2 known landmarks seen";
+    case Error::kCoincidentLandmarks: return "known landmarks coincide";
+    case Error::kDuplicateId: return "duplicate id";
+    case Error::kEmptyInput: return "empty input";
+    case Error::kInvalidWeight: return "weights must be finite, >= 0, not all zero, one per value";
+    case Error::kAmbiguousMean: return "angles cancel out, no mean direction";
+    case Error::kUnknownRobot: return "no robot of that name in the map";
+    case Error::kRobotNotLocalized: return "robot is not localized";
+    case Error::kIoError: return "file could not be written";
+  }
+  return "unknown error";
+}
+
+/// Tag to construct a failed Result, as std::unexpected.
+template <typename E> struct Unexpected {
+  E error;
+};
+template <typename E> Unexpected(E) -> Unexpected<E>;
+
+/// A value of type T or an error of type E. value() and operator* assert on an error; never throw.
+template <typename T, typename E = Error> class [[nodiscard]] Result {
+ public:
+  using value_type = T;
+  using error_type = E;
+
+  Result(const T& value) : storage_(std::in_place_index<0>, value) {}                 // NOLINT
+  Result(T&& value) : storage_(std::in_place_index<0>, std::move(value)) {}           // NOLINT
+  Result(E error) : storage_(std::in_place_index<1>, std::move(error)) {}             // NOLINT
+  Result(Unexpected<E> unexpected) : storage_(std::in_place_index<1>, std::move(unexpected.error)) {}  // NOLINT
+
+  bool has_value() const noexcept { return storage_.index() == 0; }
+  explicit operator bool() const noexcept { return has_value(); }
+
+  const T& value() const& { COMAP_ASSERT(has_value()); return *std::get_if<0>(&storage_); }
+  T& value() & { COMAP_ASSERT(has_value()); return *std::get_if<0>(&storage_); }
+  T&& value() && { COMAP_ASSERT(has_value()); return std::move(*std::get_if<0>(&storage_)); }
+  const E& error() const { COMAP_ASSERT(!has_value()); return *std::get_if<1>(&storage_); }
+
+  const T& operator*() const& { return value(); }
+  T& operator*() & { return value(); }
+  T&& operator*() && { return std::move(*this).value(); }
+  const T* operator->() const { return &value(); }
+  T* operator->() { return &value(); }
+
+  template <typename U> T value_or(U&& fallback) const& {
+    return has_value() ? value() : static_cast<T>(std::forward<U>(fallback));
+  }
+
+ private:
+  std::variant<T, E> storage_;
+};
+
+/// Success or an error, for operations that produce no value.
+template <typename E> class [[nodiscard]] Result<void, E> {
+ public:
+  using value_type = void;
+  using error_type = E;
+
+  Result() = default;
+  Result(E error) : error_(std::move(error)), failed_(true) {}                         // NOLINT
+  Result(Unexpected<E> unexpected) : error_(std::move(unexpected.error)), failed_(true) {}  // NOLINT
+
+  bool has_value() const noexcept { return !failed_; }
+  explicit operator bool() const noexcept { return has_value(); }
+  const E& error() const { COMAP_ASSERT(failed_); return error_; }
+
+ private:
+  E error_{};
+  bool failed_ = false;
+};
+
+using Status = Result<void, Error>;
+
+}  // namespace comap

@@ -1,0 +1,161 @@
+/// @file
+/// SharedMap: known landmarks, the robots that observed them, and the unknown landmarks they mapped.
+#pragma once
+
+#include <comap/correspondence.hpp>
+#include <comap/known_landmarks.hpp>
+#include <comap/observation.hpp>
+#include <comap/pose_estimate.hpp>
+#include <comap/projection.hpp>
+#include <comap/relative_position.hpp>
+#include <comap/result.hpp>
+#include <comap/study_pose_solver.hpp>
+
+#include <algorithm>
+#include <map>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+namespace comap {
+
+/// The pose solver SharedMap::solve() runs for each robot.
+enum class PoseSolver {
+  kStudyPairwise,  ///< solvePoseStudy(): the study's pair averaging
+};
+
+/// Options of SharedMap::solve().
+struct SharedMapOptions {
+  PoseSolver solver = PoseSolver::kStudyPairwise;
+  StudySolverOptions study;
+};
+
+/// One robot's contribution: its observations and, after solve(), its pose or why it has none.
+template <typename Scalar> struct RobotEntry {
+  std::string name;
+  std::vector<Observation<Scalar>> observations;
+  Result<PoseEstimate<Scalar>> estimate = Error::kRobotNotLocalized;
+};
+
+/// An unknown landmark after solve(): the information-weighted fusion of every robot's placement,
+/// p = (sum C_i^-1)^-1 sum C_i^-1 p_i, covariance (sum C_i^-1)^-1 (robots' errors taken as independent).
+template <typename Scalar> struct UnknownLandmarkEstimate {
+  LandmarkId id = 0;
+  Vector2<Scalar> p_map = Vector2<Scalar>::Zero();
+  Matrix2<Scalar> covariance = Matrix2<Scalar>::Zero();
+  std::vector<std::string> robots;                 ///< who saw it, in robot order
+  std::vector<MappedLandmark<Scalar>> placements;  ///< each robot's own placement, same order
+};
+
+/// @brief The map the robots share (the study's section 3.2). Add known landmarks and robots'
+/// observations, call solve(), then read robots, unknown landmarks and relative positions.
+template <typename Scalar> class SharedMap {
+ public:
+  /// @return kDuplicateId, kNonFiniteInput, kInvalidCovariance (see KnownLandmarks::add)
+  Status addKnownLandmark(LandmarkId id, const Vector2<Scalar>& p_map,
+                          const Matrix2<Scalar>& covariance = Matrix2<Scalar>::Zero()) {
+    solved_ = false;
+    return known_.add(id, p_map, covariance);
+  }
+
+  /// @brief Add a robot with the observations it made (robot frame). Nothing is added on error.
+  /// @return kDuplicateId (robot name taken, or one id observed twice), kNonFiniteInput,
+  /// kInvalidCovariance, kEmptyInput (empty name)
+  Status addRobot(const std::string& name, const std::vector<Observation<Scalar>>& observations) {
+    if (name.empty()) return Error::kEmptyInput;
+    if (findRobot(name) != nullptr) return Error::kDuplicateId;
+    std::unordered_set<LandmarkId> ids;
+    for (const auto& observation : observations) {
+      if (const Status valid = checkObservation(observation); !valid) return valid.error();
+      if (!ids.insert(observation.id).second) return Error::kDuplicateId;
+    }
+    robots_.push_back({name, observations, Error::kRobotNotLocalized});
+    solved_ = false;
+    return {};
+  }
+
+  /// @brief Localize every robot from the known landmarks it sees, then place and fuse the unknown
+  /// landmarks seen by localized robots. A robot that cannot be localized keeps the solver's error.
+  void solve(const SharedMapOptions& options = {}) {
+    unknown_.clear();
+    std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> unknown_by_id;
+    for (auto& robot : robots_) {
+      const Association<Scalar> association = associate(known_, robot.observations);
+      robot.estimate = solvePoseStudy(association.known, options.study);
+      if (!robot.estimate) continue;
+      for (const auto& observation : association.unknown) {
+        auto& entry = unknown_by_id[observation.id];
+        entry.id = observation.id;
+        entry.robots.push_back(robot.name);
+        entry.placements.push_back(projectToMap(*robot.estimate, observation));
+      }
+    }
+    for (auto& [id, entry] : unknown_by_id) {
+      fusePlacements(entry);
+      unknown_.push_back(std::move(entry));
+    }
+    solved_ = true;
+  }
+
+  bool solved() const { return solved_; }
+  const KnownLandmarks<Scalar>& knownLandmarks() const { return known_; }
+  const std::vector<RobotEntry<Scalar>>& robots() const { return robots_; }
+  /// Sorted by id; empty before solve().
+  const std::vector<UnknownLandmarkEstimate<Scalar>>& unknownLandmarks() const { return unknown_; }
+
+  /// @return the robot's pose, or kUnknownRobot, kRobotNotLocalized, or the solver's own error
+  Result<PoseEstimate<Scalar>> robotPose(const std::string& name) const {
+    const RobotEntry<Scalar>* robot = findRobot(name);
+    if (robot == nullptr) return Error::kUnknownRobot;
+    return robot->estimate;
+  }
+
+  /// @brief Where map point @p p_map (a goal, a landmark) is as seen from robot @p from.
+  /// @return kUnknownRobot or kRobotNotLocalized
+  Result<RelativePosition<Scalar>> whereIs(const std::string& from, const Vector2<Scalar>& p_map) const {
+    const RobotEntry<Scalar>* robot = findRobot(from);
+    if (robot == nullptr) return Error::kUnknownRobot;
+    if (!robot->estimate) return Error::kRobotNotLocalized;
+    return relativePosition(robot->estimate->T_map_robot, p_map);
+  }
+
+  /// @brief Where robot @p to is as seen from robot @p from, without either seeing the other.
+  /// @return kUnknownRobot or kRobotNotLocalized (for either robot)
+  Result<RelativePosition<Scalar>> whereIsRobot(const std::string& from, const std::string& to) const {
+    const RobotEntry<Scalar>* target = findRobot(to);
+    if (target == nullptr) return Error::kUnknownRobot;
+    if (!target->estimate) return Error::kRobotNotLocalized;
+    return whereIs(from, target->estimate->T_map_robot.translation());
+  }
+
+ private:
+  const RobotEntry<Scalar>* findRobot(const std::string& name) const {
+    const auto it = std::find_if(robots_.begin(), robots_.end(),
+                                 [&](const RobotEntry<Scalar>& robot) { return robot.name == name; });
+    return it == robots_.end() ? nullptr : &*it;
+  }
+
+  static void fusePlacements(UnknownLandmarkEstimate<Scalar>& entry) {
+    if (entry.placements.size() == 1) {
+      entry.p_map = entry.placements.front().p_map;
+      entry.covariance = entry.placements.front().covariance;
+      return;
+    }
+    Matrix2<Scalar> information = Matrix2<Scalar>::Zero();
+    Vector2<Scalar> weighted = Vector2<Scalar>::Zero();
+    for (const auto& placement : entry.placements) {
+      const Matrix2<Scalar> placement_information = placement.covariance.inverse();
+      information += placement_information;
+      weighted += placement_information * placement.p_map;
+    }
+    entry.covariance = information.inverse();
+    entry.p_map = entry.covariance * weighted;
+  }
+
+  KnownLandmarks<Scalar> known_;
+  std::vector<RobotEntry<Scalar>> robots_;
+  std::vector<UnknownLandmarkEstimate<Scalar>> unknown_;
+  bool solved_ = false;
+};
+
+}  // namespace comap
