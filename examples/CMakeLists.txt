@@ -1,1 +1,19 @@
-# examples: filled in below
+# The examples build inside comap's tree or, as a consumer would, against an installed comap:
+#   cmake -S examples -B build-examples -DCMAKE_PREFIX_PATH=<prefix>
+cmake_minimum_required(VERSION 3.25)
+project(comap_examples LANGUAGES CXX)
+
+if(PROJECT_IS_TOP_LEVEL)
+  find_package(comap CONFIG REQUIRED)
+  enable_testing()
+  add_library(comap_warnings INTERFACE)
+  target_compile_options(comap_warnings INTERFACE -Wall -Wextra -Wpedantic)
+endif()
+
+add_executable(comap-demo comap_demo.cpp)
+target_link_libraries(comap-demo PRIVATE comap::comap comap_warnings)
+add_test(NAME comap_demo_run COMMAND comap-demo WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+
+add_executable(comap-usage usage.cpp)
+target_link_libraries(comap-usage PRIVATE comap::comap comap_warnings)
+add_test(NAME comap_usage_run COMMAND comap-usage)

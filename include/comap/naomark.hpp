@@ -29,11 +29,12 @@ template <typename Scalar> struct MarkDetection {
 /// One pixel of the NAO top camera at QVGA, in angle: 60.97 deg / 320 px = 3.325e-3 rad.
 template <typename Scalar> inline constexpr Scalar kQvgaPixelAngle = Scalar(60.97 / 320.0 * 3.14159265358979323846 / 180.0);
 
-/// Standard deviations of a Naomark detection's angles [rad]; defaults: one QVGA pixel each.
+/// Standard deviations of a Naomark detection's angles [rad]. Defaults: half a QVGA pixel each
+/// (1.66e-3 rad), the sub-pixel precision of a centre and diameter fitted to the mark's outline.
 template <typename Scalar> struct NaomarkNoise {
-  Scalar sigma_alpha = kQvgaPixelAngle<Scalar>;
-  Scalar sigma_beta = kQvgaPixelAngle<Scalar>;
-  Scalar sigma_size = kQvgaPixelAngle<Scalar>;
+  Scalar sigma_alpha = Scalar(0.5) * kQvgaPixelAngle<Scalar>;
+  Scalar sigma_beta = Scalar(0.5) * kQvgaPixelAngle<Scalar>;
+  Scalar sigma_size = Scalar(0.5) * kQvgaPixelAngle<Scalar>;
 };
 
 /// @brief A Naomark detection as a robot-frame Observation:

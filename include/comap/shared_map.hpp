@@ -141,15 +141,19 @@ template <typename Scalar> class SharedMap {
       entry.covariance = entry.placements.front().covariance;
       return;
     }
+    // Covariances are divided by a common scale first, so that tiny ones (float, 1e-18 m^2) do not
+    // underflow in the 2x2 determinants.
+    const Scalar scale = entry.placements.front().covariance.trace();
     Matrix2<Scalar> information = Matrix2<Scalar>::Zero();
     Vector2<Scalar> weighted = Vector2<Scalar>::Zero();
     for (const auto& placement : entry.placements) {
-      const Matrix2<Scalar> placement_information = placement.covariance.inverse();
+      const Matrix2<Scalar> placement_information = (placement.covariance / scale).inverse();
       information += placement_information;
       weighted += placement_information * placement.p_map;
     }
-    entry.covariance = information.inverse();
-    entry.p_map = entry.covariance * weighted;
+    const Matrix2<Scalar> scaled_covariance = information.inverse();
+    entry.p_map = scaled_covariance * weighted;
+    entry.covariance = scaled_covariance * scale;
   }
 
   KnownLandmarks<Scalar> known_;
