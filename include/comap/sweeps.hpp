@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <vector>
 
 namespace comap {
@@ -62,7 +63,7 @@ struct SweepFusionOptions {
 };
 
 /// @brief Fuse sweeps (the study's section 3.1.4): keep ids seen in at least min_sweeps sweeps and
-/// average their positions. Sorted by id.
+/// average their positions (the first sighting in each sweep, as SweepRecorder keeps). Sorted by id.
 /// @return kEmptyInput when there is no sweep
 template <typename Scalar>
 Result<std::vector<FusedObservation<Scalar>>> fuseSweeps(const std::vector<std::vector<Observation<Scalar>>>& sweeps,
@@ -71,7 +72,10 @@ Result<std::vector<FusedObservation<Scalar>>> fuseSweeps(const std::vector<std::
   const int needed = options.min_sweeps > 0 ? options.min_sweeps : static_cast<int>(sweeps.size());
   std::map<LandmarkId, std::vector<const Observation<Scalar>*>> by_id;
   for (const auto& sweep : sweeps) {
-    for (const auto& observation : sweep) by_id[observation.id].push_back(&observation);
+    std::set<LandmarkId> seen_in_sweep;  // a sweep counts once per id: its first sighting
+    for (const auto& observation : sweep) {
+      if (seen_in_sweep.insert(observation.id).second) by_id[observation.id].push_back(&observation);
+    }
   }
   std::vector<FusedObservation<Scalar>> fused;
   for (const auto& [id, sightings] : by_id) {

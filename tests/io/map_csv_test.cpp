@@ -1,0 +1,170 @@
+#include <comap/io/map_csv.hpp>
+
+#include "support/error_checks.hpp"
+#include "support/map_fixtures.hpp"
+
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+namespace test = comap::test;
+
+namespace {
+
+/// A fresh, uniquely named folder under the system temporary directory, removed with its contents.
+class TemporaryFolder {
+ public:
+  TemporaryFolder() {
+    std::random_device entropy;
+    for (int attempt = 0; attempt < 100 && path_.empty(); ++attempt) {
+      const std::filesystem::path candidate = std::filesystem::temp_directory_path() /
+                                              ("comap_map_csv_test_" + std::to_string(entropy()) + "_" +
+                                               std::to_string(entropy()));
+      std::error_code error;
+      if (std::filesystem::create_directory(candidate, error)) path_ = candidate;
+    }
+    REQUIRE_FALSE(path_.empty());
+  }
+  ~TemporaryFolder() {
+    std::error_code error;
+    std::filesystem::remove_all(path_, error);
+  }
+  TemporaryFolder(const TemporaryFolder&) = delete;
+  TemporaryFolder& operator=(const TemporaryFolder&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+std::string readFile(const std::filesystem::path& path) {
+  std::ifstream file(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+}
+
+template <typename Scalar> comap::Vector2<Scalar> point(double x, double y) {
+  return {static_cast<Scalar>(x), static_cast<Scalar>(y)};
+}
+
+/// @brief Known landmarks 1-4 at the corners of a 1.5 x 1.2 m rectangle; "bluenao" at
+/// (0.75, 0.6, 1.57) sees 1, 2, 3 and unknown 7 at (0.25, 1.0); "ghost" sees landmark 4 only
+/// (not localized); `red,nao "2"` at (1.2, 0.3, -2.5) sees 2, 3, 4, unknown 7 and unknown 5 at
+/// (1.0, 0.9). All observations noise-free.
+template <typename Scalar> comap::SharedMap<Scalar> smallMap() {
+  comap::SharedMap<Scalar> map;
+  const std::vector<comap::Vector2<Scalar>> corners = {point<Scalar>(0, 0), point<Scalar>(1.5, 0),
+                                                       point<Scalar>(1.5, 1.2), point<Scalar>(0, 1.2)};
+  for (std::size_t i = 0; i < corners.size(); ++i) REQUIRE(map.addKnownLandmark(comap::LandmarkId(i + 1), corners[i]));
+  const Scalar sigma = Scalar(0.05);
+  const comap::Pose2<Scalar> blue{Scalar(0.75), Scalar(0.6), Scalar(1.57)};
+  const comap::Pose2<Scalar> red{Scalar(1.2), Scalar(0.3), Scalar(-2.5)};
+  REQUIRE(map.addRobot("bluenao", {test::observePoint(blue, 1, corners[0], sigma),
+                                   test::observePoint(blue, 2, corners[1], sigma),
+                                   test::observePoint(blue, 3, corners[2], sigma),
+                                   test::observePoint(blue, 7, point<Scalar>(0.25, 1.0), sigma)}));
+  REQUIRE(map.addRobot("ghost", {test::observePoint(blue, 4, corners[3], sigma)}));
+  REQUIRE(map.addRobot("red,nao \"2\"", {test::observePoint(red, 2, corners[1], sigma),
+                                          test::observePoint(red, 3, corners[2], sigma),
+                                          test::observePoint(red, 4, corners[3], sigma),
+                                          test::observePoint(red, 7, point<Scalar>(0.25, 1.0), sigma),
+                                          test::observePoint(red, 5, point<Scalar>(1.0, 0.9), sigma)}));
+  map.solve();
+  return map;
+}
+
+const char* const kSmallMapCsv =
+    "Type,ID,X,Y,Orientation\n"
+    "Robot,bluenao,0.750,0.600,1.570\n"
+    "Robot,\"red,nao \"\"2\"\"\",1.200,0.300,-2.500\n"
+    "KnownLandmark,1,0.000,0.000,-\n"
+    "KnownLandmark,2,1.500,0.000,-\n"
+    "KnownLandmark,3,1.500,1.200,-\n"
+    "KnownLandmark,4,0.000,1.200,-\n"
+    "UnknownLandmark,5,1.000,0.900,-\n"
+    "UnknownLandmark,7,0.250,1.000,-\n";
+
+}  // namespace
+
+TEST_SUITE("io/map_csv") {
+TEST_CASE("csvField quotes only fields with a comma, a quote or a line break") {
+  CHECK(comap::io::csvField("bluenao") == "bluenao");
+  CHECK(comap::io::csvField("") == "");
+  CHECK(comap::io::csvField("red,nao") == "\"red,nao\"");
+  CHECK(comap::io::csvField("say \"hi\"") == "\"say \"\"hi\"\"\"");
+  CHECK(comap::io::csvField("red,nao \"2\"") == "\"red,nao \"\"2\"\"\"");
+  CHECK(comap::io::csvField("two\nlines") == "\"two\nlines\"");
+  CHECK(comap::io::csvField("carriage\rreturn") == "\"carriage\rreturn\"");
+}
+
+TEST_CASE_TEMPLATE("mapCsvString writes a small noise-free map byte for byte", Scalar, float, double) {
+  const comap::SharedMap<Scalar> map = smallMap<Scalar>();
+  REQUIRE(map.robotPose("bluenao"));
+  REQUIRE(map.robotPose("red,nao \"2\""));
+  CHECK(test::errorOf(map.robotPose("ghost")) == comap::Error::kTooFewLandmarks);
+  CHECK(comap::io::mapCsvString(map) == kSmallMapCsv);
+  std::ostringstream stream;
+  comap::io::writeMapCsv(map, stream);
+  CHECK(stream.str() == kSmallMapCsv);
+}
+
+TEST_CASE_TEMPLATE("mapCsvString honours the precision option and leaves out unlocalized robots", Scalar, float,
+                   double) {
+  comap::SharedMap<Scalar> map;
+  REQUIRE(map.addKnownLandmark(12, point<Scalar>(1.25, -0.5)));
+  REQUIRE(map.addKnownLandmark(3, point<Scalar>(-2, 0.125)));
+  REQUIRE(map.addRobot("lonely", {comap::Observation<Scalar>::fromPoint(12, point<Scalar>(1, 0), Scalar(0.05))}));
+  map.solve();
+  comap::io::MapCsvOptions options;
+  options.precision = 4;
+  CHECK(comap::io::mapCsvString(map, options) ==
+        "Type,ID,X,Y,Orientation\n"
+        "KnownLandmark,12,1.2500,-0.5000,-\n"
+        "KnownLandmark,3,-2.0000,0.1250,-\n");
+}
+
+TEST_CASE_TEMPLATE("writeMapCsvFile writes the file whole and leaves no temporary behind", Scalar, float, double) {
+  const TemporaryFolder folder;
+  const comap::SharedMap<Scalar> map = smallMap<Scalar>();
+  const std::filesystem::path path = folder.path() / "map.csv";
+  const std::filesystem::path temporary = folder.path() / "map.csv.tmp";
+
+  SUBCASE("a new file") {
+    REQUIRE(comap::io::writeMapCsvFile(map, path.string()));
+    CHECK(readFile(path) == comap::io::mapCsvString(map));
+    CHECK(readFile(path) == kSmallMapCsv);
+    CHECK_FALSE(std::filesystem::exists(temporary));
+  }
+  SUBCASE("over an existing file") {
+    {
+      std::ofstream old(path, std::ios::binary);
+      old << "stale content that is longer than nothing\n";
+    }
+    REQUIRE(comap::io::writeMapCsvFile(map, path.string()));
+    CHECK(readFile(path) == kSmallMapCsv);
+    CHECK_FALSE(std::filesystem::exists(temporary));
+  }
+  SUBCASE("kIoError") {
+    SUBCASE("in a folder that does not exist") {
+      const std::filesystem::path missing = folder.path() / "missing" / "map.csv";
+      CHECK(test::errorOf(comap::io::writeMapCsvFile(map, missing.string())) == comap::Error::kIoError);
+      CHECK_FALSE(std::filesystem::exists(missing));
+      CHECK_FALSE(std::filesystem::exists(folder.path() / "missing"));
+    }
+    SUBCASE("the path is a folder, so the rename fails") {
+      std::filesystem::create_directory(path);
+      std::filesystem::create_directory(path / "keep");  // a non-empty folder cannot be renamed over
+      CHECK(test::errorOf(comap::io::writeMapCsvFile(map, path.string())) == comap::Error::kIoError);
+      CHECK(std::filesystem::is_directory(path));
+      CHECK_FALSE(std::filesystem::exists(temporary));
+    }
+  }
+}
+}

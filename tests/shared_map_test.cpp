@@ -1,0 +1,315 @@
+#include <comap/shared_map.hpp>
+
+#include "support/checks.hpp"
+#include "support/error_checks.hpp"
+#include "support/map_fixtures.hpp"
+#include "support/tolerance.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace test = comap::test;
+
+namespace {
+
+/// A 2 m square of surveyed known landmarks 1-4 at (0, 0), (2, 0), (2, 2), (0, 2).
+template <typename Scalar> void addSquare(comap::SharedMap<Scalar>& map) {
+  REQUIRE(map.addKnownLandmark(1, comap::Vector2<Scalar>(Scalar(0), Scalar(0))));
+  REQUIRE(map.addKnownLandmark(2, comap::Vector2<Scalar>(Scalar(2), Scalar(0))));
+  REQUIRE(map.addKnownLandmark(3, comap::Vector2<Scalar>(Scalar(2), Scalar(2))));
+  REQUIRE(map.addKnownLandmark(4, comap::Vector2<Scalar>(Scalar(0), Scalar(2))));
+}
+
+template <typename Scalar> comap::Vector2<Scalar> squareCorner(comap::LandmarkId id) {
+  switch (id) {
+    case 1: return {Scalar(0), Scalar(0)};
+    case 2: return {Scalar(2), Scalar(0)};
+    case 3: return {Scalar(2), Scalar(2)};
+    default: return {Scalar(0), Scalar(2)};
+  }
+}
+
+// Headings +-pi/2, away from 0 and pi where the study's acos heading rule loses precision
+// (about 1e-3 rad in float; see study_pose_solver_test.cpp).
+template <typename Scalar> comap::Pose2<Scalar> alphaPose() {
+  return {Scalar(0.5), Scalar(0.5), comap::pi<Scalar> / Scalar(2)};
+}
+template <typename Scalar> comap::Pose2<Scalar> betaPose() {
+  return {Scalar(1.5), Scalar(0.5), -comap::pi<Scalar> / Scalar(2)};
+}
+
+template <typename Scalar>
+const comap::UnknownLandmarkEstimate<Scalar>* findUnknown(const comap::SharedMap<Scalar>& map, comap::LandmarkId id) {
+  for (const auto& landmark : map.unknownLandmarks()) {
+    if (landmark.id == id) return &landmark;
+  }
+  return nullptr;
+}
+
+/// Noise-free observations of the square's corners @p ids from @p T_map_robot.
+template <typename Scalar>
+std::vector<comap::Observation<Scalar>> observeCorners(const comap::Pose2<Scalar>& T_map_robot,
+                                                       const std::vector<comap::LandmarkId>& ids, Scalar sigma) {
+  std::vector<comap::Observation<Scalar>> observations;
+  for (const comap::LandmarkId id : ids) {
+    observations.push_back(test::observePoint(T_map_robot, id, squareCorner<Scalar>(id), sigma));
+  }
+  return observations;
+}
+
+}  // namespace
+
+TEST_SUITE("shared_map") {
+TEST_CASE_TEMPLATE("SharedMap localizes two robots and maps unknown landmarks exactly without noise", Scalar, float,
+                   double) {
+  const Scalar tol = test::Tolerance<Scalar>::kPose;
+  comap::SharedMap<Scalar> map;
+  addSquare(map);
+  const comap::Pose2<Scalar> alpha = alphaPose<Scalar>();
+  const comap::Pose2<Scalar> beta = betaPose<Scalar>();
+  const comap::Vector2<Scalar> shared(Scalar(1), Scalar(1.5));    // id 100, seen by both
+  const comap::Vector2<Scalar> alpha_only(Scalar(-1), Scalar(1));  // id 101
+  const comap::Vector2<Scalar> beta_only(Scalar(3), Scalar(1.25)); // id 102
+  const Scalar sigma = Scalar(0.05);
+  std::vector<comap::Observation<Scalar>> alpha_seen = observeCorners(alpha, {1, 2, 3}, sigma);
+  alpha_seen.push_back(test::observePoint(alpha, 101, alpha_only, sigma));
+  alpha_seen.push_back(test::observePoint(alpha, 100, shared, sigma));
+  std::vector<comap::Observation<Scalar>> beta_seen = {test::observePoint(beta, 102, beta_only, sigma)};
+  for (const auto& observation : observeCorners(beta, {2, 3, 4}, sigma)) beta_seen.push_back(observation);
+  beta_seen.push_back(test::observePoint(beta, 100, shared, Scalar(2) * sigma));
+  REQUIRE(map.addRobot("alpha", alpha_seen));
+  REQUIRE(map.addRobot("beta", beta_seen));
+
+  CHECK_FALSE(map.solved());
+  CHECK(map.unknownLandmarks().empty());
+  map.solve();
+  CHECK(map.solved());
+
+  const auto alpha_pose = map.robotPose("alpha");
+  const auto beta_pose = map.robotPose("beta");
+  REQUIRE(alpha_pose);
+  REQUIRE(beta_pose);
+  CHECK(test::near(alpha_pose->T_map_robot, alpha, tol));
+  CHECK(test::near(beta_pose->T_map_robot, beta, tol));
+  CHECK(alpha_pose->used == std::vector<comap::LandmarkId>{1, 2, 3});
+  CHECK(beta_pose->used == std::vector<comap::LandmarkId>{2, 3, 4});
+
+  const auto& unknown = map.unknownLandmarks();
+  REQUIRE(unknown.size() == 3);
+  CHECK(unknown[0].id == 100);  // sorted by id
+  CHECK(unknown[1].id == 101);
+  CHECK(unknown[2].id == 102);
+  CHECK(test::near(unknown[0].p_map, shared, tol));
+  CHECK(test::near(unknown[1].p_map, alpha_only, tol));
+  CHECK(test::near(unknown[2].p_map, beta_only, tol));
+  CHECK(unknown[0].robots == std::vector<std::string>{"alpha", "beta"});
+  REQUIRE(unknown[0].placements.size() == 2);
+  CHECK(test::near(unknown[0].placements[0].p_map, shared, tol));
+  CHECK(test::near(unknown[0].placements[1].p_map, shared, tol));
+  CHECK(unknown[1].robots == std::vector<std::string>{"alpha"});
+  CHECK(unknown[2].robots == std::vector<std::string>{"beta"});
+  // A single placement is taken as it is.
+  CHECK(test::near(unknown[1].covariance, unknown[1].placements[0].covariance, Scalar(0)));
+  // Fusing two placements shrinks the covariance below each one's.
+  CHECK(unknown[0].covariance.trace() < unknown[0].placements[0].covariance.trace());
+  CHECK(unknown[0].covariance.trace() < unknown[0].placements[1].covariance.trace());
+
+  SUBCASE("adding a robot clears solved()") {
+    REQUIRE(map.addRobot("gamma", {}));
+    CHECK_FALSE(map.solved());
+  }
+  SUBCASE("adding a known landmark clears solved()") {
+    REQUIRE(map.addKnownLandmark(9, comap::Vector2<Scalar>(Scalar(5), Scalar(5))));
+    CHECK_FALSE(map.solved());
+  }
+}
+
+TEST_CASE_TEMPLATE("SharedMap fuses a landmark seen by two robots by information weighting", Scalar, float, double) {
+  // Known landmarks seen almost exactly (sigma 1e-4), so the pose covariances add ~1e-8 m^2 only.
+  // Unknown 100 at (1, 1.5): alpha (heading pi/2, robot-frame covariance diag(0.04, 0.01)) places it
+  // at (1.1, 1.45) with map covariance diag(0.01, 0.04); beta (heading -pi/2, robot-frame
+  // diag(0.01, 0.04)) places it at (0.95, 1.6) with map covariance diag(0.04, 0.01).
+  // Fused: x = (1.1 / 0.01 + 0.95 / 0.04) / (1 / 0.01 + 1 / 0.04) = 0.8 * 1.1 + 0.2 * 0.95 = 1.07,
+  // y = 0.2 * 1.45 + 0.8 * 1.6 = 1.57, covariance (100 + 25)^-1 I = diag(1/125, 1/125).
+  comap::SharedMap<Scalar> map;
+  addSquare(map);
+  const comap::Pose2<Scalar> alpha = alphaPose<Scalar>();
+  const comap::Pose2<Scalar> beta = betaPose<Scalar>();
+  const Scalar precise = Scalar(1e-4);
+  comap::Matrix2<Scalar> alpha_covariance;
+  alpha_covariance << Scalar(0.04), Scalar(0), Scalar(0), Scalar(0.01);
+  comap::Matrix2<Scalar> beta_covariance;
+  beta_covariance << Scalar(0.01), Scalar(0), Scalar(0), Scalar(0.04);
+  std::vector<comap::Observation<Scalar>> alpha_seen = observeCorners(alpha, {1, 2, 3}, precise);
+  alpha_seen.push_back(comap::Observation<Scalar>::fromPoint(
+      100, alpha.inverse() * comap::Vector2<Scalar>(Scalar(1.1), Scalar(1.45)), alpha_covariance));
+  std::vector<comap::Observation<Scalar>> beta_seen = observeCorners(beta, {2, 3, 4}, precise);
+  beta_seen.push_back(comap::Observation<Scalar>::fromPoint(
+      100, beta.inverse() * comap::Vector2<Scalar>(Scalar(0.95), Scalar(1.6)), beta_covariance));
+  REQUIRE(map.addRobot("alpha", alpha_seen));
+  REQUIRE(map.addRobot("beta", beta_seen));
+  map.solve();
+
+  const auto* fused = findUnknown(map, 100);
+  REQUIRE(fused != nullptr);
+  REQUIRE(fused->placements.size() == 2);
+  // In the map frame each robot's covariance has its axes swapped by the +-pi/2 rotation.
+  CHECK(test::near(fused->placements[0].covariance, beta_covariance, Scalar(1e-6)));
+  CHECK(test::near(fused->placements[1].covariance, alpha_covariance, Scalar(1e-6)));
+  CHECK(fused->p_map.x() == doctest::Approx(1.07).epsilon(1e-5));
+  CHECK(fused->p_map.y() == doctest::Approx(1.57).epsilon(1e-5));
+  comap::Matrix2<Scalar> expected_covariance = comap::Matrix2<Scalar>::Identity() / Scalar(125);
+  CHECK(test::near(fused->covariance, expected_covariance, Scalar(1e-6)));
+}
+
+TEST_CASE_TEMPLATE("SharedMap::addKnownLandmark reports each error", Scalar, float, double) {
+  comap::SharedMap<Scalar> map;
+  REQUIRE(map.addKnownLandmark(1, comap::Vector2<Scalar>(Scalar(0), Scalar(0))));
+  SUBCASE("kDuplicateId") {
+    CHECK(test::errorOf(map.addKnownLandmark(1, comap::Vector2<Scalar>(Scalar(1), Scalar(1)))) ==
+          comap::Error::kDuplicateId);
+  }
+  SUBCASE("kNonFiniteInput") {
+    CHECK(test::errorOf(map.addKnownLandmark(
+              2, comap::Vector2<Scalar>(std::numeric_limits<Scalar>::quiet_NaN(), Scalar(1)))) ==
+          comap::Error::kNonFiniteInput);
+  }
+  SUBCASE("kInvalidCovariance") {
+    CHECK(test::errorOf(map.addKnownLandmark(2, comap::Vector2<Scalar>(Scalar(1), Scalar(1)),
+                                             -comap::Matrix2<Scalar>::Identity())) == comap::Error::kInvalidCovariance);
+  }
+  CHECK(map.knownLandmarks().size() == 1);
+  REQUIRE(map.knownLandmarks().find(1) != nullptr);
+  CHECK(map.knownLandmarks().find(1)->p_map == comap::Vector2<Scalar>(Scalar(0), Scalar(0)));
+}
+
+TEST_CASE_TEMPLATE("SharedMap::addRobot reports each error and adds nothing", Scalar, float, double) {
+  comap::SharedMap<Scalar> map;
+  const comap::Vector2<Scalar> point(Scalar(1), Scalar(0.5));
+  REQUIRE(map.addRobot("alpha", {comap::Observation<Scalar>::fromPoint(1, point, Scalar(0.05))}));
+  std::vector<comap::Observation<Scalar>> observations = {
+      comap::Observation<Scalar>::fromPoint(1, point, Scalar(0.05)),
+      comap::Observation<Scalar>::fromPoint(2, point, Scalar(0.05))};
+  SUBCASE("kEmptyInput") { CHECK(test::errorOf(map.addRobot("", observations)) == comap::Error::kEmptyInput); }
+  SUBCASE("kDuplicateId") {
+    SUBCASE("robot name taken") {
+      CHECK(test::errorOf(map.addRobot("alpha", observations)) == comap::Error::kDuplicateId);
+    }
+    SUBCASE("one landmark id observed twice") {
+      observations[1].id = 1;
+      CHECK(test::errorOf(map.addRobot("beta", observations)) == comap::Error::kDuplicateId);
+    }
+  }
+  SUBCASE("kNonFiniteInput") {
+    observations[1].p_robot.y() = std::numeric_limits<Scalar>::quiet_NaN();
+    CHECK(test::errorOf(map.addRobot("beta", observations)) == comap::Error::kNonFiniteInput);
+  }
+  SUBCASE("kInvalidCovariance") {
+    observations[0].covariance.setZero();
+    CHECK(test::errorOf(map.addRobot("beta", observations)) == comap::Error::kInvalidCovariance);
+  }
+  REQUIRE(map.robots().size() == 1);
+  CHECK(map.robots()[0].name == "alpha");
+  CHECK(map.robots()[0].observations.size() == 1);
+}
+
+TEST_CASE_TEMPLATE("SharedMap keeps a robot that sees one known landmark unlocalized and maps the others", Scalar,
+                   float, double) {
+  const Scalar tol = test::Tolerance<Scalar>::kPose;
+  comap::SharedMap<Scalar> map;
+  addSquare(map);
+  const comap::Pose2<Scalar> alpha = alphaPose<Scalar>();
+  const comap::Pose2<Scalar> lost{Scalar(1), Scalar(1), Scalar(1)};
+  const comap::Vector2<Scalar> alpha_only(Scalar(-1), Scalar(1));  // id 101
+  const comap::Vector2<Scalar> lost_only(Scalar(4), Scalar(4));    // id 103
+  const comap::Vector2<Scalar> shared(Scalar(1), Scalar(1.5));     // id 100, seen by both
+  const Scalar sigma = Scalar(0.05);
+  std::vector<comap::Observation<Scalar>> alpha_seen = observeCorners(alpha, {1, 2, 4}, sigma);
+  alpha_seen.push_back(test::observePoint(alpha, 101, alpha_only, sigma));
+  alpha_seen.push_back(test::observePoint(alpha, 100, shared, sigma));
+  const std::vector<comap::Observation<Scalar>> lost_seen = {
+      test::observePoint(lost, 3, squareCorner<Scalar>(3), sigma), test::observePoint(lost, 103, lost_only, sigma),
+      test::observePoint(lost, 100, shared, sigma)};
+  REQUIRE(map.addRobot("alpha", alpha_seen));
+  REQUIRE(map.addRobot("lost", lost_seen));
+
+  SUBCASE("before solve() every robot is kRobotNotLocalized") {
+    CHECK(test::errorOf(map.robotPose("alpha")) == comap::Error::kRobotNotLocalized);
+    CHECK(test::errorOf(map.robotPose("lost")) == comap::Error::kRobotNotLocalized);
+  }
+  SUBCASE("after solve()") {
+    map.solve();
+    CHECK(test::errorOf(map.robotPose("lost")) == comap::Error::kTooFewLandmarks);
+    const auto alpha_pose = map.robotPose("alpha");
+    REQUIRE(alpha_pose);
+    CHECK(test::near(alpha_pose->T_map_robot, alpha, tol));
+    const auto& unknown = map.unknownLandmarks();
+    REQUIRE(unknown.size() == 2);  // 103 was only seen by the lost robot
+    CHECK(unknown[0].id == 100);
+    CHECK(unknown[0].robots == std::vector<std::string>{"alpha"});
+    CHECK(test::near(unknown[0].p_map, shared, tol));
+    CHECK(unknown[1].id == 101);
+    CHECK(test::near(unknown[1].p_map, alpha_only, tol));
+    CHECK(findUnknown(map, 103) == nullptr);
+  }
+}
+
+TEST_CASE_TEMPLATE("SharedMap::robotPose, whereIs and whereIsRobot report each error", Scalar, float, double) {
+  comap::SharedMap<Scalar> map;
+  addSquare(map);
+  const comap::Pose2<Scalar> alpha = alphaPose<Scalar>();
+  REQUIRE(map.addRobot("alpha", observeCorners(alpha, {1, 2, 3}, Scalar(0.05))));
+  REQUIRE(map.addRobot("lost", observeCorners(alpha, {1}, Scalar(0.05))));
+  map.solve();
+  REQUIRE(map.robotPose("alpha"));
+  const comap::Vector2<Scalar> goal(Scalar(1), Scalar(1));
+
+  SUBCASE("kUnknownRobot") {
+    CHECK(test::errorOf(map.robotPose("nobody")) == comap::Error::kUnknownRobot);
+    CHECK(test::errorOf(map.whereIs("nobody", goal)) == comap::Error::kUnknownRobot);
+    CHECK(test::errorOf(map.whereIsRobot("nobody", "alpha")) == comap::Error::kUnknownRobot);
+    CHECK(test::errorOf(map.whereIsRobot("alpha", "nobody")) == comap::Error::kUnknownRobot);
+  }
+  SUBCASE("kRobotNotLocalized") {
+    CHECK(test::errorOf(map.whereIs("lost", goal)) == comap::Error::kRobotNotLocalized);
+    CHECK(test::errorOf(map.whereIsRobot("lost", "alpha")) == comap::Error::kRobotNotLocalized);
+    CHECK(test::errorOf(map.whereIsRobot("alpha", "lost")) == comap::Error::kRobotNotLocalized);
+  }
+  SUBCASE("kTooFewLandmarks: robotPose keeps the solver's own error") {
+    CHECK(test::errorOf(map.robotPose("lost")) == comap::Error::kTooFewLandmarks);
+  }
+}
+
+TEST_CASE_TEMPLATE("SharedMap::whereIs and whereIsRobot answer in the asking robot's frame", Scalar, float, double) {
+  const Scalar tol = Scalar(10) * test::Tolerance<Scalar>::kPose;
+  comap::SharedMap<Scalar> map;
+  addSquare(map);
+  const comap::Pose2<Scalar> alpha = alphaPose<Scalar>();  // (0.5, 0.5), facing +y
+  const comap::Pose2<Scalar> beta = betaPose<Scalar>();    // (1.5, 0.5), facing -y
+  REQUIRE(map.addRobot("alpha", observeCorners(alpha, {1, 2, 3, 4}, Scalar(0.05))));
+  REQUIRE(map.addRobot("beta", observeCorners(beta, {1, 2, 3, 4}, Scalar(0.05))));
+  map.solve();
+
+  // Side by side, facing opposite ways: beta is 1 m east of alpha (alpha faces north): on alpha's
+  // right; alpha is 1 m west of beta (beta faces south): on beta's right too.
+  const auto beta_from_alpha = map.whereIsRobot("alpha", "beta");
+  REQUIRE(beta_from_alpha);
+  CHECK(test::near(beta_from_alpha->p_robot, comap::Vector2<Scalar>(Scalar(0), Scalar(-1)), tol));
+  CHECK(test::near(beta_from_alpha->map_offset, comap::Vector2<Scalar>(Scalar(1), Scalar(0)), tol));
+  CHECK(beta_from_alpha->distance == doctest::Approx(1.0).epsilon(1e-4));
+  CHECK(beta_from_alpha->bearing == doctest::Approx(-comap::pi<double> / 2).epsilon(1e-4));
+  const auto alpha_from_beta = map.whereIsRobot("beta", "alpha");
+  REQUIRE(alpha_from_beta);
+  CHECK(test::near(alpha_from_beta->p_robot, comap::Vector2<Scalar>(Scalar(0), Scalar(-1)), tol));
+  CHECK(test::near(alpha_from_beta->map_offset, comap::Vector2<Scalar>(Scalar(-1), Scalar(0)), tol));
+
+  // Landmark 3 at (2, 2) from beta at (1.5, 0.5) facing south: 1.5 behind, 0.5 to the left.
+  const auto corner = map.whereIs("beta", squareCorner<Scalar>(3));
+  REQUIRE(corner);
+  CHECK(test::near(corner->p_robot, comap::Vector2<Scalar>(Scalar(-1.5), Scalar(0.5)), tol));
+}
+}

@@ -1,0 +1,32 @@
+/// @file
+/// CHECK(test::errorOf(result) == comap::Error::kX): compares a Result's error and prints it.
+/// (doctest 2.4 cannot print `result.error() == Error::kX`: ADL finds comap::toString(Error), which
+/// returns const char*, and doctest then adds two const char* together.)
+#pragma once
+
+#include <comap/result.hpp>
+
+#include <ostream>
+
+namespace comap::test {
+
+/// A Result's outcome for comparison with an Error: equal only when the Result failed with it.
+struct ErrorOf {
+  bool has_value = true;
+  Error error = Error::kNonFiniteInput;
+};
+
+template <typename R> ErrorOf errorOf(const R& result) {
+  if (result) return ErrorOf{true, Error::kNonFiniteInput};
+  return ErrorOf{false, result.error()};
+}
+
+inline bool operator==(const ErrorOf& outcome, Error expected) {
+  return !outcome.has_value && outcome.error == expected;
+}
+
+inline std::ostream& operator<<(std::ostream& os, const ErrorOf& outcome) {
+  return os << (outcome.has_value ? "a value (no error)" : toString(outcome.error));
+}
+
+}  // namespace comap::test
