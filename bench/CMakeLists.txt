@@ -2,5 +2,6 @@ find_package(benchmark REQUIRED)
 
 file(GLOB comap_bench_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp")
 add_executable(comap_bench ${comap_bench_sources})
+target_include_directories(comap_bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(comap_bench PRIVATE comap::comap comap_warnings benchmark::benchmark_main)
 add_test(NAME comap_bench COMMAND comap_bench --benchmark_counters_tabular=true)

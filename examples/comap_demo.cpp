@@ -1,11 +1,14 @@
 // comap-demo: the study's first experiment end to end on simulated Naomark detections.
 // Two NAOs behind a wall sweep their heads three times, localize from the known marks they see,
 // place the unknown marks, and share one map (printed as a table and written to demo.csv).
+// The same detections are solved twice: by the study's pairwise method and by comap's
+// maximum-likelihood solver (the default).
 #include <comap/comap.hpp>
 #include <comap/io/map_csv.hpp>
 #include <comap/sim/pipeline.hpp>
 #include <comap/sim/scenario.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -18,90 +21,120 @@ constexpr unsigned kSeed = 2017;
 constexpr double kAreaSide = 2.40;
 
 struct ErrorSums {
-  double sum = 0.0;
-  int count = 0;
-  void add(double value) { sum += value; ++count; }
-  double mean() const { return count > 0 ? sum / count : 0.0; }
+  double all = 0.0, robots = 0.0, headings = 0.0, unknown = 0.0;
+  int all_count = 0, robot_count = 0, unknown_count = 0;
 };
+
+/// The estimate of unknown mark @p id in @p map, or nullptr.
+const comap::UnknownLandmarkEstimate<double>* findUnknown(const comap::SharedMap<double>& map, comap::LandmarkId id) {
+  const auto& estimates = map.unknownLandmarks();
+  const auto found = std::find_if(estimates.begin(), estimates.end(), [&](const auto& e) { return e.id == id; });
+  return found == estimates.end() ? nullptr : &*found;
+}
 
 }  // namespace
 
 int main() {
   const auto scenario = comap::sim::studyExperiment1<double>();
   const comap::sim::SweepSimulationOptions<double> options;  // V5 camera, 0.155 m marks, 3 sweeps
+  comap::SharedMapOptions<double> study;
+  study.solver = comap::PoseSolver::kStudyPairwise;
   std::mt19937 rng(kSeed);
-  const auto map = comap::sim::mapScenario(scenario, options, rng);
-  if (!map) {
-    std::fprintf(stderr, "comap-demo: %s\n", comap::toString(map.error()));
+  const auto study_map = comap::sim::mapScenario(scenario, options, rng, study);
+  if (!study_map) {
+    std::fprintf(stderr, "comap-demo: %s\n", comap::toString(study_map.error()));
     return 1;
   }
+  comap::SharedMap<double> ml_map = *study_map;  // same detections, solved again
+  ml_map.solve();                                // default: maximum likelihood
+  const comap::SharedMap<double>* maps[2] = {&*study_map, &ml_map};
 
   std::printf("comap demo: %s, %.2f m x %.2f m area, origin bottom-left\n", scenario.name.c_str(), kAreaSide,
               kAreaSide);
   std::printf("simulated: %d sweeps per robot, marks %.3f m, camera %.2f m high, noise %.2f mrad "
-              "(half a QVGA pixel) on alpha, beta and sizeX, seed %u\n",
+              "(half a QVGA pixel) on alpha, beta and sizeX, seed %u\n\n",
               options.num_sweeps, options.mark_diameter,
               comap::sim::cameraInRobot(options.camera, 0.0).translation().z(), options.noise.sigma_alpha * 1e3,
               kSeed);
-  std::printf("solver: the study's pairwise method, circular heading mean\n\n");
-  std::printf("%-16s %-10s %7s %7s %9s | %7s %7s %9s | %8s\n", "Type", "ID", "X(m)", "Y(m)", "Or.(rad)", "X(m)",
-              "Y(m)", "Or.(rad)", "Error(m)");
+  std::printf("%-16s %-10s %-22s | %-31s | %-31s\n", "", "", "Real", "Study pairwise", "comap maximum likelihood");
+  std::printf("%-16s %-10s %6s %6s %8s |", "Type", "ID", "X(m)", "Y(m)", "Or.(rad)");
+  for (int m = 0; m < 2; ++m) std::printf(" %6s %6s %8s %7s |", "X(m)", "Y(m)", "Or.(rad)", "Err(m)");
+  std::printf("\n");
 
-  ErrorSums all, robots, headings, unknown;
+  ErrorSums sums[2];
   bool complete = true;
   for (const auto& robot : scenario.robots) {
-    const auto estimate = map->robotPose(robot.name);
     const auto& truth = robot.T_map_robot;
-    if (!estimate) {
-      std::printf("%-16s %-10s %7.2f %7.2f %9.2f | not localized: %s\n", "Robot", robot.name.c_str(), truth.x,
-                  truth.y, truth.heading, comap::toString(estimate.error()));
-      complete = false;
-      continue;
+    std::printf("%-16s %-10s %6.2f %6.2f %8.2f |", "Robot", robot.name.c_str(), truth.x, truth.y, truth.heading);
+    for (int m = 0; m < 2; ++m) {
+      const auto estimate = maps[m]->robotPose(robot.name);
+      if (!estimate) {
+        std::printf(" %-31s |", comap::toString(estimate.error()));
+        complete = false;
+        continue;
+      }
+      const auto& pose = estimate->T_map_robot;
+      const double error = std::hypot(pose.x - truth.x, pose.y - truth.y);
+      sums[m].robots += error;
+      sums[m].all += error;
+      sums[m].headings += std::abs(comap::wrapAngle(pose.heading - truth.heading));
+      ++sums[m].robot_count;
+      ++sums[m].all_count;
+      std::printf(" %6.2f %6.2f %8.2f %7.3f |", pose.x, pose.y, pose.heading, error);
     }
-    const auto& pose = estimate->T_map_robot;
-    const double error = std::hypot(pose.x - truth.x, pose.y - truth.y);
-    robots.add(error);
-    all.add(error);
-    headings.add(std::abs(comap::wrapAngle(pose.heading - truth.heading)));
-    std::printf("%-16s %-10s %7.2f %7.2f %9.2f | %7.2f %7.2f %9.2f | %8.3f\n", "Robot", robot.name.c_str(), truth.x,
-                truth.y, truth.heading, pose.x, pose.y, pose.heading, error);
+    std::printf("\n");
   }
   for (const auto& mark : scenario.unknown) {
     const std::string id = "[" + std::to_string(mark.id) + "]";
-    const auto& estimates = map->unknownLandmarks();
-    const auto found = std::find_if(estimates.begin(), estimates.end(), [&](const auto& e) { return e.id == mark.id; });
-    if (found == estimates.end()) {
-      std::printf("%-16s %-10s %7.2f %7.2f %9s | not mapped\n", "UnknownLandmark", id.c_str(), mark.p_map.x(),
-                  mark.p_map.y(), "");
-      complete = false;
-      continue;
+    std::printf("%-16s %-10s %6.2f %6.2f %8s |", "UnknownLandmark", id.c_str(), mark.p_map.x(), mark.p_map.y(), "");
+    for (int m = 0; m < 2; ++m) {
+      const auto* found = findUnknown(*maps[m], mark.id);
+      if (found == nullptr) {
+        std::printf(" %-31s |", "not mapped");
+        complete = false;
+        continue;
+      }
+      const double error = (found->p_map - mark.p_map).norm();
+      sums[m].unknown += error;
+      sums[m].all += error;
+      ++sums[m].unknown_count;
+      ++sums[m].all_count;
+      std::printf(" %6.2f %6.2f %8s %7.3f |", found->p_map.x(), found->p_map.y(), found->conflict ? "conflict" : "",
+                  error);
     }
-    const double error = (found->p_map - mark.p_map).norm();
-    unknown.add(error);
-    all.add(error);
-    std::printf("%-16s %-10s %7.2f %7.2f %9s | %7.2f %7.2f %9s | %8.3f\n", "UnknownLandmark", id.c_str(),
-                mark.p_map.x(), mark.p_map.y(), "", found->p_map.x(), found->p_map.y(), "", error);
+    std::printf("\n");
   }
   for (const auto& mark : scenario.known) {
     const std::string id = "[" + std::to_string(mark.id) + "]";
-    std::printf("%-16s %-10s %7.2f %7.2f\n", "KnownLandmark", id.c_str(), mark.p_map.x(), mark.p_map.y());
+    std::printf("%-16s %-10s %6.2f %6.2f\n", "KnownLandmark", id.c_str(), mark.p_map.x(), mark.p_map.y());
   }
 
-  std::printf("\naverage absolute error (Euclidean): all positions %.3f m (%.1f %% of %.2f m), robots %.3f m, "
-              "unknown landmarks %.3f m; robot headings %.3f rad\n",
-              all.mean(), 100.0 * all.mean() / kAreaSide, kAreaSide, robots.mean(), unknown.mean(), headings.mean());
+  std::printf("\nmean absolute error (Euclidean)   all positions     robots   headings    unknown\n");
+  const char* names[2] = {"study pairwise", "comap maximum likelihood"};
+  for (int m = 0; m < 2; ++m) {
+    const auto& s = sums[m];
+    const double all = s.all_count ? s.all / s.all_count : 0.0;
+    std::printf("%-32s %7.3f m (%4.1f %%) %8.3f m %6.3f rad %8.3f m\n", names[m], all, 100.0 * all / kAreaSide,
+                s.robot_count ? s.robots / s.robot_count : 0.0, s.robot_count ? s.headings / s.robot_count : 0.0,
+                s.unknown_count ? s.unknown / s.unknown_count : 0.0);
+  }
+  if (const auto pose = ml_map.robotPose("bluenao")) {
+    const auto diagnostics = comap::diagnose(pose->cov_pose);
+    std::printf("bluenao's ML pose: sigma %.3f m in position, %.3f rad in heading (condition number %.0f)\n",
+                diagnostics.position_sigma, diagnostics.heading_sigma, diagnostics.condition_number);
+  }
 
-  const auto relative = map->whereIsRobot("bluenao", "orangenao");
-  if (relative) {
-    std::printf("bluenao: orangenao is %s (along the map axes, as the study says it);\n", comap::studyPhrase(*relative).c_str());
+  if (const auto relative = ml_map.whereIsRobot("bluenao", "orangenao")) {
+    std::printf("bluenao: orangenao is %s (along the map axes, as the study says it);\n",
+                comap::studyPhrase(*relative).c_str());
     std::printf("         in my own frame it is %s\n", comap::describeRelativePosition(*relative).c_str());
   }
 
   const std::string path = "demo.csv";
-  if (const comap::Status written = comap::io::writeMapCsvFile(*map, path); !written) {
+  if (const comap::Status written = comap::io::writeMapCsvFile(ml_map, path); !written) {
     std::fprintf(stderr, "comap-demo: %s: %s\n", path.c_str(), comap::toString(written.error()));
     return 1;
   }
-  std::printf("map written to %s\n", std::filesystem::absolute(path).string().c_str());
+  std::printf("map (maximum likelihood) written to %s\n", std::filesystem::absolute(path).string().c_str());
   return complete ? 0 : 1;
 }

@@ -18,7 +18,5 @@ endforeach()
 add_executable(comap_tests main.cpp ${comap_test_sources} ${comap_header_units})
 target_include_directories(comap_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(comap_tests PRIVATE comap::comap comap_warnings doctest::doctest)
-target_compile_definitions(comap_tests PRIVATE
-  COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}"
-  COMAP_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+target_compile_definitions(comap_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")
 doctest_discover_tests(comap_tests)

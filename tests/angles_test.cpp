@@ -118,6 +118,12 @@ TEST_CASE_TEMPLATE("studyHeading on the four quadrants and the axes", Scalar, fl
   }
 }
 
+TEST_CASE_TEMPLATE("studyHeading of a NaN sine or cosine is NaN", Scalar, float, double) {
+  const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
+  CHECK(std::isnan(comap::studyHeading(nan, Scalar(0.5))));
+  CHECK(std::isnan(comap::studyHeading(Scalar(0.5), nan)));
+}
+
 TEST_CASE_TEMPLATE("studyHeading clamps out-of-range sine and cosine", Scalar, float, double) {
   const Scalar tol = comap::test::pick<Scalar>(1e-6, 1e-12);
   // Unclamped, acos(1.2) and acos(-1.5) would be NaN.

@@ -133,7 +133,6 @@ TEST_CASE_TEMPLATE("fillPoseQuality computes rms, cost, used ids and cov_pose on
   // R diag(0.09, 0.04) R^T + diag(0.01, 0.03) = diag(0.05, 0.12) -> 0.36 / 0.12 = 3.
   comap::PoseEstimate<Scalar> estimate;
   estimate.T_map_robot = {Scalar(1), Scalar(-1), comap::pi<Scalar> / Scalar(2)};
-  estimate.used = {99, 98, 97};
   estimate.rejected = {5};
   std::vector<comap::Correspondence<Scalar>> used(2);
   used[0].id = 11;
@@ -149,7 +148,6 @@ TEST_CASE_TEMPLATE("fillPoseQuality computes rms, cost, used ids and cov_pose on
   comap::fillPoseQuality(used, estimate);
 
   CHECK(estimate.num_used == 2);
-  CHECK(estimate.used == std::vector<comap::LandmarkId>{11, 12});
   CHECK(estimate.rejected == std::vector<comap::LandmarkId>{5});
   CHECK(estimate.rms_residual == doctest::Approx(std::sqrt(0.305)).epsilon(1e-5));
   CHECK(estimate.cost == doctest::Approx(28.0).epsilon(1e-4));
@@ -167,7 +165,6 @@ TEST_CASE_TEMPLATE("fillPoseQuality gives zero rms and cost for exact correspond
   estimate.T_map_robot = truth;
   comap::fillPoseQuality(correspondences, estimate);
   CHECK(estimate.num_used == 4);
-  CHECK(estimate.used == std::vector<comap::LandmarkId>{1, 2, 3, 4});
   CHECK(estimate.rms_residual <= Scalar(10) * test::Tolerance<Scalar>::kPose);
   CHECK(estimate.cost <= Scalar(1e-3));
   CHECK(estimate.cov_pose(2, 2) > Scalar(0));

@@ -64,7 +64,8 @@ TEST_CASE_TEMPLATE("relativePosition agrees with the robot's inverse pose on ran
     // Back to the map: R p_robot + t = p_map; rotation keeps distances.
     CHECK(test::near((robot * relative.p_robot).eval(), p_map, test::Tolerance<Scalar>::kPose));
     CHECK(std::abs(relative.distance - (p_map - robot.translation()).norm()) <= test::Tolerance<Scalar>::kPose);
-    CHECK(test::near(relative.map_offset, (p_map - robot.translation()).eval(), Scalar(0)));
+    // The map offset is the robot-frame point rotated back into the map.
+    CHECK(test::near(relative.map_offset, (robot.rotation() * relative.p_robot).eval(), test::Tolerance<Scalar>::kPose));
     // The point lies along the robot's heading + bearing.
     const Scalar direction = std::atan2(relative.map_offset.y(), relative.map_offset.x());
     CHECK(std::abs(comap::wrapAngle(robot.heading + relative.bearing - direction)) <= test::Tolerance<Scalar>::kPose);

@@ -20,7 +20,8 @@ namespace {
 constexpr comap::Error kAllErrors[] = {
     comap::Error::kNonFiniteInput,    comap::Error::kInvalidSize,         comap::Error::kAngleOutOfRange,
     comap::Error::kInvalidDistance,   comap::Error::kInvalidCovariance,   comap::Error::kInvalidTransform,
-    comap::Error::kTooFewLandmarks,   comap::Error::kCoincidentLandmarks, comap::Error::kDuplicateId,
+    comap::Error::kTooFewLandmarks,   comap::Error::kCoincidentLandmarks, comap::Error::kDegenerateGeometry,
+    comap::Error::kNoConvergence,     comap::Error::kInconsistentObservations, comap::Error::kDuplicateId, comap::Error::kInvalidId,
     comap::Error::kEmptyInput,        comap::Error::kInvalidWeight,       comap::Error::kAmbiguousMean,
     comap::Error::kUnknownRobot,      comap::Error::kRobotNotLocalized,   comap::Error::kIoError,
 };
@@ -175,7 +176,7 @@ TEST_CASE("toString gives a distinct non-empty text for every Error") {
     texts.insert(text);
   }
   CHECK(texts.size() == std::size(kAllErrors));
-  // The list is complete: the enumerators are 0 .. 14 and the next value is not an Error.
+  // The list is complete: the enumerators are 0 .. N-1 and the next value is not an Error.
   for (std::size_t i = 0; i < std::size(kAllErrors); ++i) CHECK(static_cast<std::size_t>(kAllErrors[i]) == i);
   CHECK(std::string(comap::toString(static_cast<comap::Error>(std::size(kAllErrors)))) == "unknown error");
 }

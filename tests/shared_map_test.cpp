@@ -95,8 +95,9 @@ TEST_CASE_TEMPLATE("SharedMap localizes two robots and maps unknown landmarks ex
   REQUIRE(beta_pose);
   CHECK(test::near(alpha_pose->T_map_robot, alpha, tol));
   CHECK(test::near(beta_pose->T_map_robot, beta, tol));
-  CHECK(alpha_pose->used == std::vector<comap::LandmarkId>{1, 2, 3});
-  CHECK(beta_pose->used == std::vector<comap::LandmarkId>{2, 3, 4});
+  CHECK(alpha_pose->num_used == 3);  // known 1, 2, 3
+  CHECK(beta_pose->num_used == 3);   // known 2, 3, 4
+  CHECK(alpha_pose->rejected.empty());
 
   const auto& unknown = map.unknownLandmarks();
   REQUIRE(unknown.size() == 3);
@@ -207,6 +208,10 @@ TEST_CASE_TEMPLATE("SharedMap::addRobot reports each error and adds nothing", Sc
   SUBCASE("kNonFiniteInput") {
     observations[1].p_robot.y() = std::numeric_limits<Scalar>::quiet_NaN();
     CHECK(test::errorOf(map.addRobot("beta", observations)) == comap::Error::kNonFiniteInput);
+  }
+  SUBCASE("kInvalidId: id 0 is NAOqi's no-mark") {
+    observations[1].id = 0;
+    CHECK(test::errorOf(map.addRobot("beta", observations)) == comap::Error::kInvalidId);
   }
   SUBCASE("kInvalidCovariance") {
     observations[0].covariance.setZero();

@@ -8,6 +8,8 @@
 
 #include <doctest/doctest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -213,13 +215,42 @@ TEST_CASE_TEMPLATE("solvePoseStudy fills the quality of an exact estimate", Scal
   const auto estimate = comap::solvePoseStudy(correspondences);
   REQUIRE(estimate);
   CHECK(estimate->num_used == 5);
-  CHECK(estimate->used == std::vector<comap::LandmarkId>{1, 2, 3, 4, 5});
   CHECK(estimate->rejected.empty());
   CHECK(estimate->iterations == 0);
   CHECK(estimate->rms_residual <= Scalar(10) * test::Tolerance<Scalar>::kPose);
+  // The pairwise method is not efficient: its covariance lies above the Cramer-Rao bound.
   const comap::Matrix3<Scalar> information = comap::poseInformation(correspondences, estimate->T_map_robot);
-  CHECK(test::near((estimate->cov_pose * information).eval(), comap::Matrix3<Scalar>::Identity(),
-                   sizeof(Scalar) >= 8 ? Scalar(1e-9) : Scalar(2e-3)));
+  const comap::Matrix3<Scalar> excess = estimate->cov_pose - information.inverse();
+  Eigen::SelfAdjointEigenSolver<comap::Matrix3<Scalar>> eigen(excess);
+  CHECK(eigen.eigenvalues().minCoeff() >= -Scalar(1e-4) * information.inverse().norm());
+  CHECK(eigen.eigenvalues().maxCoeff() > Scalar(0));
+}
+
+TEST_CASE("the pairwise covariance is this estimator's own: NEES near 3 over 2000 noisy trials") {
+  // Small isotropic noise (1 cm at 1-4 m) keeps the estimator in its linear regime; the mean
+  // normalized estimation error squared of (x, y, heading) is 3 for a consistent covariance
+  // (standard error 0.055 over 2000 trials). The Cramer-Rao bound would give a NEES well above 3.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gaussian(0.0, 1.0);
+  const comap::Pose2<double> truth{0.5, -0.3, 0.8};
+  const std::vector<comap::Vector2<double>> points = {{2.0, 1.0}, {1.5, -1.2}, {3.5, 0.3}, {0.9, 2.6}};
+  const double sigma = 0.01;
+  double nees = 0.0;
+  double nees_bound = 0.0;
+  const int trials = 2000;
+  for (int trial = 0; trial < trials; ++trial) {
+    auto correspondences = test::observeExactly(truth, points, sigma);
+    for (auto& c : correspondences) c.p_robot += sigma * comap::Vector2<double>(gaussian(rng), gaussian(rng));
+    const auto estimate = comap::solvePoseStudy(correspondences);
+    REQUIRE(estimate);
+    const comap::Vector3<double> error(estimate->T_map_robot.x - truth.x, estimate->T_map_robot.y - truth.y,
+                                       comap::wrapAngle(estimate->T_map_robot.heading - truth.heading));
+    nees += error.dot(estimate->cov_pose.inverse() * error);
+    nees_bound += error.dot(comap::poseInformation(correspondences, estimate->T_map_robot) * error);
+  }
+  CHECK(nees / trials > 2.8);
+  CHECK(nees / trials < 3.2);
+  CHECK(nees_bound / trials > 3.3);
 }
 
 TEST_CASE_TEMPLATE("solvePoseStudy skips a coincident pair among three landmarks", Scalar, float, double) {
@@ -245,7 +276,6 @@ TEST_CASE_TEMPLATE("solvePoseStudy skips a coincident pair among three landmarks
     REQUIRE(estimate);
     CHECK(test::near(estimate->T_map_robot, truth, test::Tolerance<Scalar>::kPose));
     CHECK(estimate->num_used == 2);
-    CHECK(estimate->used == std::vector<comap::LandmarkId>{1, 2});
     CHECK(estimate->rejected == std::vector<comap::LandmarkId>{3});
   }
 }
@@ -312,7 +342,8 @@ TEST_CASE_TEMPLATE("solvePoseStudy on KnownLandmarks and Observations uses only 
     const auto estimate = comap::solvePoseStudy(known, observations);
     REQUIRE(estimate);
     CHECK(test::near(estimate->T_map_robot, truth, test::Tolerance<Scalar>::kPose));
-    CHECK(estimate->used == std::vector<comap::LandmarkId>{20, 10});
+    CHECK(estimate->num_used == 2);  // the two known ids 20 and 10; 30 and 50 are unknown
+    CHECK(estimate->rejected.empty());
   }
 }
 

@@ -239,12 +239,29 @@ TEST_CASE_TEMPLATE("fuseSweeps errors and empty sweeps", Scalar, float, double) 
     CHECK(comap::test::errorOf(comap::fuseSweeps(comap::SweepRecorder<Scalar>{}.sweeps(),
                                                  comap::SweepFusionOptions{1})) == comap::Error::kEmptyInput);
   }
-  SUBCASE("one empty sweep among others: no mark was seen in every sweep") {
+  SUBCASE("an empty sweep among others does not count: the study drops empty data") {
     auto sweeps = threeSweeps<Scalar>();
+    const auto without = comap::fuseSweeps(sweeps);
     sweeps.emplace_back();
+    const auto with = comap::fuseSweeps(sweeps);
+    REQUIRE(without);
+    REQUIRE(with);
+    REQUIRE(!without->empty());
+    CHECK(idsOf(*with) == idsOf(*without));
+  }
+  SUBCASE("id 0 and invalid sightings in hand-built sweeps are ignored as SweepRecorder ignores them") {
+    auto sweeps = threeSweeps<Scalar>();
+    const auto clean = comap::fuseSweeps(sweeps);
+    for (auto& sweep : sweeps) {
+      sweep.push_back(comap::Observation<Scalar>::fromPoint(0, comap::Vector2<Scalar>(Scalar(1), Scalar(1)), Scalar(0.1)));
+      auto broken = comap::Observation<Scalar>::fromPoint(77, comap::Vector2<Scalar>(Scalar(1), Scalar(1)), Scalar(0.1));
+      broken.p_robot.x() = std::numeric_limits<Scalar>::quiet_NaN();
+      sweep.push_back(broken);
+    }
     const auto fused = comap::fuseSweeps(sweeps);
+    REQUIRE(clean);
     REQUIRE(fused);
-    CHECK(fused->empty());
+    CHECK(idsOf(*fused) == idsOf(*clean));
   }
 }
 

@@ -28,8 +28,9 @@ template <typename Scalar> Scalar wrapAngle(Scalar angle) {
 
 /// @brief The study's heading rule (Romero Salas 2017, Pseudocode 4): clamp s, c to [-1, 1], then
 /// heading = acos(c) if s >= 0 else 2 pi - acos(c); the result lies in [0, 2 pi].
-/// @note Kept for exact reproduction. atan2(s, c) is the better extractor (no scale bias, finite slope).
+/// NaN in, NaN out. @note Kept for exact reproduction. atan2(s, c) is the better extractor (no scale bias, finite slope).
 template <typename Scalar> Scalar studyHeading(Scalar sine, Scalar cosine) {
+  if (std::isnan(sine) || std::isnan(cosine)) return std::numeric_limits<Scalar>::quiet_NaN();
   const Scalar s = std::clamp(sine, Scalar(-1), Scalar(1));
   const Scalar c = std::clamp(cosine, Scalar(-1), Scalar(1));
   const Scalar a = std::acos(c);

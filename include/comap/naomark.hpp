@@ -27,7 +27,7 @@ template <typename Scalar> struct MarkDetection {
 };
 
 /// One pixel of the NAO top camera at QVGA, in angle: 60.97 deg / 320 px = 3.325e-3 rad.
-template <typename Scalar> inline constexpr Scalar kQvgaPixelAngle = Scalar(60.97 / 320.0 * 3.14159265358979323846 / 180.0);
+template <typename Scalar> inline constexpr Scalar kQvgaPixelAngle = Scalar(60.97 / 320.0 * pi<double> / 180.0);
 
 /// Standard deviations of a Naomark detection's angles [rad]. Defaults: half a QVGA pixel each
 /// (1.66e-3 rad), the sub-pixel precision of a centre and diameter fitted to the mark's outline.
@@ -62,7 +62,7 @@ Result<Observation<Scalar>> observeNaomark(const MarkDetection<Scalar>& detectio
   const Scalar sa = std::sin(detection.alpha);
   const Scalar cb = std::cos(detection.beta);
   const Scalar sb = std::sin(detection.beta);
-  const Vector3<Scalar> u(cb * ca, cb * sa, -sb);
+  const Vector3<Scalar> u = directionInCamera(detection.alpha, detection.beta);
   Matrix3<Scalar> jacobian_camera;  // columns: d p_camera / d alpha, d beta, d sizeX
   jacobian_camera.col(0) = d * Vector3<Scalar>(-cb * sa, cb * ca, Scalar(0));
   jacobian_camera.col(1) = d * Vector3<Scalar>(-sb * ca, -sb * sa, -cb);
@@ -73,7 +73,7 @@ Result<Observation<Scalar>> observeNaomark(const MarkDetection<Scalar>& detectio
                                   noise.sigma_size * noise.sigma_size);
   Observation<Scalar> observation;
   observation.id = detection.id;
-  observation.p_robot = (detection.T_robot_camera * (d * u)).template head<2>();
+  observation.p_robot = landmarkInRobot(detection.T_robot_camera, d, detection.alpha, detection.beta).template head<2>();
   observation.covariance = jacobian * variances.asDiagonal() * jacobian.transpose();
   observation.covariance = Scalar(0.5) * (observation.covariance + observation.covariance.transpose()).eval();
   if (const Status valid = checkObservation(observation); !valid) return valid.error();

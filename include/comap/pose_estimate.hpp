@@ -19,8 +19,7 @@ template <typename Scalar> struct PoseEstimate {
   Scalar rms_residual = Scalar(0);    ///< sqrt(mean |p_map - T p_robot|^2) over used landmarks [m]
   Scalar cost = Scalar(0);            ///< sum of squared Mahalanobis residuals r^T W r
   int num_used = 0;                   ///< correspondences that entered the estimate
-  std::vector<LandmarkId> used;       ///< their ids
-  std::vector<LandmarkId> rejected;   ///< ids left out (degenerate pairs, outliers)
+  std::vector<LandmarkId> rejected;   ///< ids of those left out (degenerate pairs, outliers); empty: all used
   int iterations = 0;                 ///< iterations of an iterative solver; 0 for closed forms
 };
 
@@ -28,6 +27,14 @@ template <typename Scalar> struct PoseEstimate {
 /// W^-1 = R cov_robot R^T + cov_map (notes/estimation.md, section 3.3).
 template <typename Scalar> Vector2<Scalar> residual(const Correspondence<Scalar>& c, const Pose2<Scalar>& T) {
   return c.p_map - T * c.p_robot;
+}
+
+/// @brief d(R l + t) / d(t_x, t_y, heading) = [I_2 | R S l], from the rotated point R l.
+template <typename Scalar> Eigen::Matrix<Scalar, 2, 3> mapPointJacobian(const Vector2<Scalar>& rotated) {
+  Eigen::Matrix<Scalar, 2, 3> jacobian;
+  jacobian.template leftCols<2>().setIdentity();
+  jacobian.col(2) = Vector2<Scalar>(-rotated.y(), rotated.x());
+  return jacobian;
 }
 
 /// @brief Fisher information of (x, y, heading): I = sum J_i^T W_i J_i, J_i = [I_2 | R S l_i],
@@ -39,10 +46,7 @@ Matrix3<Scalar> poseInformation(const std::vector<Correspondence<Scalar>>& corre
   for (const auto& c : correspondences) {
     const Matrix2<Scalar> weight =
         (rotation * c.cov_robot * rotation.transpose() + c.cov_map).inverse();
-    Eigen::Matrix<Scalar, 2, 3> jacobian;
-    jacobian.template leftCols<2>().setIdentity();
-    const Vector2<Scalar> rotated = rotation * c.p_robot;
-    jacobian.col(2) = Vector2<Scalar>(-rotated.y(), rotated.x());
+    const Eigen::Matrix<Scalar, 2, 3> jacobian = mapPointJacobian<Scalar>(rotation * c.p_robot);
     information += jacobian.transpose() * weight * jacobian;
   }
   return information;
@@ -61,8 +65,6 @@ void fillPoseQuality(const std::vector<Correspondence<Scalar>>& used, PoseEstima
     cost += r.dot((rotation * c.cov_robot * rotation.transpose() + c.cov_map).inverse() * r);
   }
   estimate.num_used = static_cast<int>(used.size());
-  estimate.used.clear();
-  for (const auto& c : used) estimate.used.push_back(c.id);
   estimate.rms_residual = used.empty() ? Scalar(0) : std::sqrt(squared / Scalar(used.size()));
   estimate.cost = cost;
   estimate.cov_pose = poseInformation(used, T).inverse();

@@ -28,9 +28,7 @@ template <typename Scalar>
 MappedLandmark<Scalar> projectToMap(const PoseEstimate<Scalar>& estimate, const Observation<Scalar>& observation) {
   const Matrix2<Scalar> rotation = estimate.T_map_robot.rotation();
   const Vector2<Scalar> rotated = rotation * observation.p_robot;
-  Eigen::Matrix<Scalar, 2, 3> jacobian;
-  jacobian.template leftCols<2>().setIdentity();
-  jacobian.col(2) = Vector2<Scalar>(-rotated.y(), rotated.x());
+  const Eigen::Matrix<Scalar, 2, 3> jacobian = mapPointJacobian(rotated);
   MappedLandmark<Scalar> mapped;
   mapped.id = observation.id;
   mapped.p_map = rotated + estimate.T_map_robot.translation();

@@ -22,7 +22,11 @@ enum class Error {
   kInvalidTransform,      ///< a 4x4 transform whose rotation is not orthonormal or last row not 0 0 0 1
   kTooFewLandmarks,       ///< fewer than the two known landmarks a 2-D pose needs
   kCoincidentLandmarks,   ///< known landmarks at one point (in the map or as seen by the robot)
+  kDegenerateGeometry,    ///< a pose not determined in practice: landmarks nearly coincident for their noise
+  kNoConvergence,         ///< an iterative solver used its iterations without converging
+  kInconsistentObservations,  ///< observations that no single pose explains (a misread id) and no majority resolves
   kDuplicateId,           ///< an id (landmark or robot name) given twice where it must be unique
+  kInvalidId,             ///< landmark id 0, which NAOqi uses for "no mark"
   kEmptyInput,            ///< nothing to work on (no angles to average, no sweeps to fuse)
   kInvalidWeight,         ///< a weight that is negative or non-finite, weights all zero, or a count mismatch
   kAmbiguousMean,         ///< angles that cancel out (e.g. 0 and pi): no mean direction exists
@@ -42,7 +46,11 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kInvalidTransform: return "transform is not a rigid motion";
     case Error::kTooFewLandmarks: return "fewer than 2 known landmarks seen";
     case Error::kCoincidentLandmarks: return "known landmarks coincide";
+    case Error::kDegenerateGeometry: return "pose not determined: known landmarks too close together for their noise";
+    case Error::kNoConvergence: return "solver did not converge";
+    case Error::kInconsistentObservations: return "observations inconsistent (misread id?) and no majority agrees";
     case Error::kDuplicateId: return "duplicate id";
+    case Error::kInvalidId: return "landmark id 0 means no mark";
     case Error::kEmptyInput: return "empty input";
     case Error::kInvalidWeight: return "weights must be finite, >= 0, not all zero, one per value";
     case Error::kAmbiguousMean: return "angles cancel out, no mean direction";

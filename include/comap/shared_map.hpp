@@ -4,11 +4,14 @@
 
 #include <comap/correspondence.hpp>
 #include <comap/known_landmarks.hpp>
+#include <comap/ml_pose_solver.hpp>
 #include <comap/observation.hpp>
 #include <comap/pose_estimate.hpp>
+#include <comap/pose_solver.hpp>
 #include <comap/projection.hpp>
 #include <comap/relative_position.hpp>
 #include <comap/result.hpp>
+#include <comap/robust_pose_solver.hpp>
 #include <comap/study_pose_solver.hpp>
 
 #include <algorithm>
@@ -21,14 +24,46 @@ namespace comap {
 
 /// The pose solver SharedMap::solve() runs for each robot.
 enum class PoseSolver {
-  kStudyPairwise,  ///< solvePoseStudy(): the study's pair averaging
+  kStudyPairwise,      ///< solvePoseStudy(): the study's pair averaging
+  kClosedForm,         ///< solvePose2(): optimal for isotropic noise, one pass
+  kMaximumLikelihood,  ///< solvePoseMaximumLikelihood(): full covariances, Gauss-Newton (default)
+  kRobust,             ///< solvePoseRobust(): ML on the consensus, misread ids rejected
 };
 
+/// @return "pairwise", "closed", "ml" or "robust", the solver's name in tools and tables.
+constexpr const char* toString(PoseSolver solver) noexcept {
+  switch (solver) {
+    case PoseSolver::kStudyPairwise: return "pairwise";
+    case PoseSolver::kClosedForm: return "closed";
+    case PoseSolver::kMaximumLikelihood: return "ml";
+    case PoseSolver::kRobust: return "robust";
+  }
+  return "unknown";
+}
+
 /// Options of SharedMap::solve().
-struct SharedMapOptions {
-  PoseSolver solver = PoseSolver::kStudyPairwise;
-  StudySolverOptions study;
+template <typename Scalar> struct SharedMapOptions {
+  PoseSolver solver = PoseSolver::kMaximumLikelihood;
+  StudySolverOptions study;        ///< for kStudyPairwise
+  RobustOptions<Scalar> robust;    ///< for kRobust; robust.refine also serves kMaximumLikelihood
+  GeometryGate geometry;           ///< for kClosedForm
+  /// Two robots' placements of one unknown id conflict when their squared Mahalanobis distance
+  /// (p1 - p2)^T (C1 + C2)^-1 (p1 - p2) exceeds the chi-square (2 dof) quantile of this probability.
+  Scalar fusion_gate_probability = Scalar(0.99);
 };
+
+/// @brief Localize from correspondences with the solver @p options names.
+template <typename Scalar>
+Result<PoseEstimate<Scalar>> solvePose(const std::vector<Correspondence<Scalar>>& correspondences,
+                                       const SharedMapOptions<Scalar>& options) {
+  switch (options.solver) {
+    case PoseSolver::kStudyPairwise: return solvePoseStudy(correspondences, options.study);
+    case PoseSolver::kClosedForm: return solvePose2(correspondences, options.geometry);
+    case PoseSolver::kRobust: return solvePoseRobust(correspondences, options.robust);
+    case PoseSolver::kMaximumLikelihood: break;
+  }
+  return solvePoseMaximumLikelihood(correspondences, options.robust.refine);
+}
 
 /// One robot's contribution: its observations and, after solve(), its pose or why it has none.
 template <typename Scalar> struct RobotEntry {
@@ -38,11 +73,15 @@ template <typename Scalar> struct RobotEntry {
 };
 
 /// An unknown landmark after solve(): the information-weighted fusion of every robot's placement,
-/// p = (sum C_i^-1)^-1 sum C_i^-1 p_i, covariance (sum C_i^-1)^-1 (robots' errors taken as independent).
+/// p = (sum C_i^-1)^-1 sum C_i^-1 p_i, covariance (sum C_i^-1)^-1 (robots' errors taken as
+/// independent). When two placements fail the fusion gate they are not averaged: `conflict` is
+/// set and p_map, covariance are the most certain placement's (smallest covariance trace).
 template <typename Scalar> struct UnknownLandmarkEstimate {
   LandmarkId id = 0;
   Vector2<Scalar> p_map = Vector2<Scalar>::Zero();
   Matrix2<Scalar> covariance = Matrix2<Scalar>::Zero();
+  bool conflict = false;                           ///< two marks with one id, or a misread
+  Scalar max_mahalanobis_squared = Scalar(0);      ///< largest pairwise squared distance found
   std::vector<std::string> robots;                 ///< who saw it, in robot order
   std::vector<MappedLandmark<Scalar>> placements;  ///< each robot's own placement, same order
 };
@@ -59,13 +98,14 @@ template <typename Scalar> class SharedMap {
   }
 
   /// @brief Add a robot with the observations it made (robot frame). Nothing is added on error.
-  /// @return kDuplicateId (robot name taken, or one id observed twice), kNonFiniteInput,
-  /// kInvalidCovariance, kEmptyInput (empty name)
+  /// @return kDuplicateId (robot name taken, or one id observed twice), kInvalidId (id 0),
+  /// kNonFiniteInput, kInvalidCovariance, kEmptyInput (empty name)
   Status addRobot(const std::string& name, const std::vector<Observation<Scalar>>& observations) {
     if (name.empty()) return Error::kEmptyInput;
     if (findRobot(name) != nullptr) return Error::kDuplicateId;
     std::unordered_set<LandmarkId> ids;
     for (const auto& observation : observations) {
+      if (observation.id == 0) return Error::kInvalidId;
       if (const Status valid = checkObservation(observation); !valid) return valid.error();
       if (!ids.insert(observation.id).second) return Error::kDuplicateId;
     }
@@ -76,12 +116,12 @@ template <typename Scalar> class SharedMap {
 
   /// @brief Localize every robot from the known landmarks it sees, then place and fuse the unknown
   /// landmarks seen by localized robots. A robot that cannot be localized keeps the solver's error.
-  void solve(const SharedMapOptions& options = {}) {
+  void solve(const SharedMapOptions<Scalar>& options = {}) {
     unknown_.clear();
     std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> unknown_by_id;
     for (auto& robot : robots_) {
       const Association<Scalar> association = associate(known_, robot.observations);
-      robot.estimate = solvePoseStudy(association.known, options.study);
+      robot.estimate = solvePose(association.known, options);
       if (!robot.estimate) continue;
       for (const auto& observation : association.unknown) {
         auto& entry = unknown_by_id[observation.id];
@@ -90,8 +130,9 @@ template <typename Scalar> class SharedMap {
         entry.placements.push_back(projectToMap(*robot.estimate, observation));
       }
     }
+    const Scalar gate = chiSquare2Quantile(options.fusion_gate_probability);
     for (auto& [id, entry] : unknown_by_id) {
-      fusePlacements(entry);
+      fusePlacements(entry, gate);
       unknown_.push_back(std::move(entry));
     }
     solved_ = true;
@@ -135,10 +176,22 @@ template <typename Scalar> class SharedMap {
     return it == robots_.end() ? nullptr : &*it;
   }
 
-  static void fusePlacements(UnknownLandmarkEstimate<Scalar>& entry) {
-    if (entry.placements.size() == 1) {
-      entry.p_map = entry.placements.front().p_map;
-      entry.covariance = entry.placements.front().covariance;
+  static void fusePlacements(UnknownLandmarkEstimate<Scalar>& entry, Scalar gate) {
+    const auto& placements = entry.placements;
+    for (std::size_t i = 0; i < placements.size(); ++i) {
+      for (std::size_t j = i + 1; j < placements.size(); ++j) {
+        const Vector2<Scalar> difference = placements[i].p_map - placements[j].p_map;
+        const Scalar d2 = difference.dot((placements[i].covariance + placements[j].covariance).inverse() * difference);
+        entry.max_mahalanobis_squared = std::max(entry.max_mahalanobis_squared, d2);
+      }
+    }
+    entry.conflict = !(entry.max_mahalanobis_squared <= gate);
+    if (placements.size() == 1 || entry.conflict) {
+      const auto most_certain = std::min_element(placements.begin(), placements.end(), [](const auto& a, const auto& b) {
+        return a.covariance.trace() < b.covariance.trace();
+      });
+      entry.p_map = most_certain->p_map;
+      entry.covariance = most_certain->covariance;
       return;
     }
     // Covariances are divided by a common scale first, so that tiny ones (float, 1e-18 m^2) do not

@@ -59,24 +59,31 @@ template <typename Scalar> struct FusedObservation {
 
 /// Options of fuseSweeps().
 struct SweepFusionOptions {
-  int min_sweeps = 0;  ///< keep marks seen in at least this many sweeps; 0 = in every sweep (the study)
+  /// Keep marks seen in at least this many sweeps; 0 = in every non-empty sweep (the study's rule;
+  /// a sweep that recorded nothing, e.g. while the detector was not yet running, does not count).
+  int min_sweeps = 0;
 };
 
 /// @brief Fuse sweeps (the study's section 3.1.4): keep ids seen in at least min_sweeps sweeps and
-/// average their positions (the first sighting in each sweep, as SweepRecorder keeps). Sorted by id.
-/// @return kEmptyInput when there is no sweep
+/// average their positions (the first sighting in each sweep, as SweepRecorder keeps). Sightings
+/// SweepRecorder would have dropped (id 0, non-finite point, invalid covariance) are ignored.
+/// Sorted by id.
+/// @return kEmptyInput when no sweep holds a valid sighting
 template <typename Scalar>
 Result<std::vector<FusedObservation<Scalar>>> fuseSweeps(const std::vector<std::vector<Observation<Scalar>>>& sweeps,
                                                          const SweepFusionOptions& options = {}) {
-  if (sweeps.empty()) return Error::kEmptyInput;
-  const int needed = options.min_sweeps > 0 ? options.min_sweeps : static_cast<int>(sweeps.size());
   std::map<LandmarkId, std::vector<const Observation<Scalar>*>> by_id;
+  int non_empty_sweeps = 0;
   for (const auto& sweep : sweeps) {
     std::set<LandmarkId> seen_in_sweep;  // a sweep counts once per id: its first sighting
     for (const auto& observation : sweep) {
+      if (observation.id == 0 || !checkObservation(observation)) continue;
       if (seen_in_sweep.insert(observation.id).second) by_id[observation.id].push_back(&observation);
     }
+    if (!seen_in_sweep.empty()) ++non_empty_sweeps;
   }
+  if (non_empty_sweeps == 0) return Error::kEmptyInput;
+  const int needed = options.min_sweeps > 0 ? options.min_sweeps : non_empty_sweeps;
   std::vector<FusedObservation<Scalar>> fused;
   for (const auto& [id, sightings] : by_id) {
     const int n = static_cast<int>(sightings.size());

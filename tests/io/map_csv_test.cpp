@@ -115,6 +115,12 @@ TEST_CASE_TEMPLATE("mapCsvString writes a small noise-free map byte for byte", S
   CHECK(stream.str() == kSmallMapCsv);
 }
 
+TEST_CASE_TEMPLATE("mapCsvString never writes a negative zero", Scalar, float, double) {
+  comap::SharedMap<Scalar> map;
+  REQUIRE(map.addKnownLandmark(5, point<Scalar>(-0.0001, -0.0)));
+  CHECK(comap::io::mapCsvString(map) == "Type,ID,X,Y,Orientation\nKnownLandmark,5,0.000,0.000,-\n");
+}
+
 TEST_CASE_TEMPLATE("mapCsvString honours the precision option and leaves out unlocalized robots", Scalar, float,
                    double) {
   comap::SharedMap<Scalar> map;

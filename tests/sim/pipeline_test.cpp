@@ -7,6 +7,7 @@
 #include "support/checks.hpp"
 #include "support/tolerance.hpp"
 
+#include <algorithm>
 #include <random>
 
 namespace {
@@ -62,27 +63,37 @@ TEST_CASE_TEMPLATE("the demo's run of experiment 1 puts robots within 0.10 m and
   CHECK(map->unknownLandmarks().size() == scenario.unknown.size());
 }
 
-TEST_CASE("over 300 seeds the study pipeline's mean robot error stays near its measured 0.044 m") {
-  // Measured once over 500 seeds with the default half-pixel noise: mean robot position error
-  // 0.044 m, mean heading error 0.019 rad. The bounds leave room for sampling, not for a regression.
+TEST_CASE("over 300 seeds the study method errs about 0.044 m and maximum likelihood about 0.011 m") {
+  // Measured once over 500 seeds with the default half-pixel noise, on the same detections: mean
+  // robot position error 0.044 m for the study's pairwise method (heading 0.019 rad) and 0.011 m
+  // for maximum likelihood. The bounds leave room for sampling, not for a regression.
   const auto scenario = comap::sim::studyExperiment1<double>();
-  double position_sum = 0.0;
-  double heading_sum = 0.0;
+  comap::SharedMapOptions<double> study;
+  study.solver = comap::PoseSolver::kStudyPairwise;
+  double study_position = 0.0, study_heading = 0.0, ml_position = 0.0, ml_heading = 0.0;
   int count = 0;
   for (unsigned seed = 1000; seed < 1300; ++seed) {
     std::mt19937 rng(seed);
-    const auto map = comap::sim::mapScenario(scenario, comap::sim::SweepSimulationOptions<double>{}, rng);
-    REQUIRE(map);
+    const auto study_map = comap::sim::mapScenario(scenario, comap::sim::SweepSimulationOptions<double>{}, rng, study);
+    REQUIRE(study_map);
+    comap::SharedMap<double> ml_map = *study_map;
+    ml_map.solve();
     for (const auto& robot : scenario.robots) {
-      const auto estimate = map->robotPose(robot.name);
-      REQUIRE(estimate);
-      position_sum += positionError(estimate->T_map_robot, robot.T_map_robot);
-      heading_sum += std::abs(comap::wrapAngle(estimate->T_map_robot.heading - robot.T_map_robot.heading));
+      const auto by_study = study_map->robotPose(robot.name);
+      const auto by_ml = ml_map.robotPose(robot.name);
+      REQUIRE(by_study);
+      REQUIRE(by_ml);
+      study_position += positionError(by_study->T_map_robot, robot.T_map_robot);
+      study_heading += std::abs(comap::wrapAngle(by_study->T_map_robot.heading - robot.T_map_robot.heading));
+      ml_position += positionError(by_ml->T_map_robot, robot.T_map_robot);
+      ml_heading += std::abs(comap::wrapAngle(by_ml->T_map_robot.heading - robot.T_map_robot.heading));
       ++count;
     }
   }
-  CHECK(position_sum / count < 0.055);
-  CHECK(position_sum / count > 0.030);
-  CHECK(heading_sum / count < 0.025);
+  CHECK(study_position / count < 0.055);
+  CHECK(study_position / count > 0.030);
+  CHECK(study_heading / count < 0.025);
+  CHECK(ml_position / count < 0.016);
+  CHECK(ml_heading / count < study_heading / count / 2);
 }
 }

@@ -5,9 +5,11 @@
 #include <comap/result.hpp>
 #include <comap/shared_map.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <locale>
 #include <ostream>
 #include <sstream>
 #include <string>
@@ -30,6 +32,13 @@ inline std::string csvField(const std::string& text) {
   return quoted + '"';
 }
 
+namespace detail {
+/// @p value with -0 after rounding to @p precision digits turned into 0, so no "-0.000" is written.
+inline double withoutNegativeZero(double value, int precision) {
+  return std::abs(value) < 0.5 * std::pow(10.0, -precision) ? 0.0 : value;
+}
+}  // namespace detail
+
 /// @brief Write the map: the header, then `Robot,name,x,y,heading` for each localized robot (in
 /// the order added; heading in (-pi, pi]), `KnownLandmark,id,x,y,-` (order added) and
 /// `UnknownLandmark,id,x,y,-` (by id, fused). Robots without a pose are left out.
@@ -39,19 +48,20 @@ void writeMapCsv(const SharedMap<Scalar>& map, std::ostream& out, const MapCsvOp
   text.imbue(std::locale::classic());
   text << std::fixed << std::setprecision(options.precision);
   text << "Type,ID,X,Y,Orientation\n";
+  const auto number = [&](Scalar value) { return detail::withoutNegativeZero(static_cast<double>(value), options.precision); };
   for (const auto& robot : map.robots()) {
     if (!robot.estimate) continue;
     const Pose2<Scalar>& pose = robot.estimate->T_map_robot;
-    text << "Robot," << csvField(robot.name) << ',' << static_cast<double>(pose.x) << ','
-         << static_cast<double>(pose.y) << ',' << static_cast<double>(pose.heading) << '\n';
+    text << "Robot," << csvField(robot.name) << ',' << number(pose.x) << ',' << number(pose.y) << ','
+         << number(pose.heading) << '\n';
   }
   for (const auto& landmark : map.knownLandmarks().all()) {
-    text << "KnownLandmark," << landmark.id << ',' << static_cast<double>(landmark.p_map.x()) << ','
-         << static_cast<double>(landmark.p_map.y()) << ",-\n";
+    text << "KnownLandmark," << landmark.id << ',' << number(landmark.p_map.x()) << ',' << number(landmark.p_map.y())
+         << ",-\n";
   }
   for (const auto& landmark : map.unknownLandmarks()) {
-    text << "UnknownLandmark," << landmark.id << ',' << static_cast<double>(landmark.p_map.x()) << ','
-         << static_cast<double>(landmark.p_map.y()) << ",-\n";
+    text << "UnknownLandmark," << landmark.id << ',' << number(landmark.p_map.x()) << ','
+         << number(landmark.p_map.y()) << ",-\n";
   }
   out << text.str();
 }

@@ -19,7 +19,7 @@ namespace comap::sim {
 
 /// Degrees to radians.
 template <typename Scalar> constexpr Scalar degrees(double value) {
-  return static_cast<Scalar>(value * 3.14159265358979323846 / 180.0);
+  return static_cast<Scalar>(value * pi<double> / 180.0);
 }
 
 /// NAO's head and top camera. Defaults: NAO V5 top camera (60.97 x 47.64 deg field of view),
@@ -60,7 +60,10 @@ template <typename Scalar> struct SweepSimulationOptions {
   Scalar yaw_min = -pi<Scalar> / Scalar(2);
   Scalar yaw_max = pi<Scalar> / Scalar(2);
   int num_sweeps = 3;
-  /// Gaussian noise added to alpha, beta and sizeX [rad]; default one QVGA pixel each.
+  /// The head yaw at a sighting is drawn so the mark lies within (1 - border_fraction) of the half
+  /// field of view; marks beyond the sweep limits are seen from the limit if they are in view.
+  Scalar border_fraction = Scalar(0.1);
+  /// Gaussian noise added to alpha, beta and sizeX [rad]; default half a QVGA pixel each.
   NaomarkNoise<Scalar> noise;
 };
 
@@ -78,7 +81,7 @@ std::vector<std::vector<MarkDetection<Scalar>>> simulateSweeps(const Pose2<Scala
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const Pose2<Scalar> T_robot_map = T_map_robot.inverse();
   const Scalar half_hfov = options.camera.horizontal_fov / Scalar(2);
-  const Scalar margin = Scalar(0.9) * half_hfov;  // keep marks off the image border
+  const Scalar margin = (Scalar(1) - options.border_fraction) * half_hfov;
   std::vector<std::vector<MarkDetection<Scalar>>> sweeps(static_cast<std::size_t>(std::max(options.num_sweeps, 0)));
   for (auto& sweep : sweeps) {
     for (const auto& mark : marks) {
@@ -86,8 +89,8 @@ std::vector<std::vector<MarkDetection<Scalar>>> simulateSweeps(const Pose2<Scala
       const Scalar bearing = std::atan2(p_robot.y(), p_robot.x());
       const Scalar yaw_low = std::max(options.yaw_min, bearing - margin);
       const Scalar yaw_high = std::min(options.yaw_max, bearing + margin);
-      if (yaw_low > yaw_high) continue;
-      const Scalar yaw = yaw_low + static_cast<Scalar>(unit(rng)) * (yaw_high - yaw_low);
+      const Scalar yaw = yaw_low <= yaw_high ? yaw_low + static_cast<Scalar>(unit(rng)) * (yaw_high - yaw_low)
+                                             : std::clamp(bearing, options.yaw_min, options.yaw_max);
       const Isometry3<Scalar> T_robot_camera = cameraInRobot(options.camera, yaw);
       const Vector3<Scalar> p_camera =
           T_robot_camera.inverse() * Vector3<Scalar>(p_robot.x(), p_robot.y(), mark.height);

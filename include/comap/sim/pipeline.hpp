@@ -42,7 +42,7 @@ std::vector<FusedObservation<Scalar>> observeBySweeps(const Pose2<Scalar>& T_map
 /// duplicate id or robot name, a non-finite position)
 template <typename Scalar>
 Result<SharedMap<Scalar>> mapScenario(const Scenario<Scalar>& scenario, const SweepSimulationOptions<Scalar>& options,
-                              std::mt19937& rng, const SharedMapOptions& map_options = {}) {
+                              std::mt19937& rng, const SharedMapOptions<Scalar>& map_options = {}) {
   SharedMap<Scalar> map;
   for (const auto& mark : scenario.known) {
     if (const Status added = map.addKnownLandmark(mark.id, mark.p_map); !added) return added.error();

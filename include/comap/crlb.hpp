@@ -1,0 +1,90 @@
+/// @file
+/// The Cramer-Rao bound of a robot pose predicted from known landmarks and a sensor model, with no
+/// measurement: for planning where landmarks should go.
+#pragma once
+
+#include <comap/correspondence.hpp>
+#include <comap/naomark.hpp>
+#include <comap/observation.hpp>
+#include <comap/pose2.hpp>
+#include <comap/pose_estimate.hpp>
+#include <comap/result.hpp>
+
+#include <Eigen/Cholesky>
+
+#include <cmath>
+#include <vector>
+
+namespace comap {
+
+/// Range-bearing sensor: independent range and bearing noise [m, rad].
+template <typename Scalar> struct RangeBearingModel {
+  Scalar sigma_range = Scalar(0.05);
+  Scalar sigma_bearing = Scalar(0.01);
+  /// Covariance of a landmark seen at p_robot (Observation::fromRangeBearing).
+  Matrix2<Scalar> covarianceAt(const Vector2<Scalar>& p_robot) const {
+    return Observation<Scalar>::fromRangeBearing(0, p_robot.norm(), std::atan2(p_robot.y(), p_robot.x()), sigma_range,
+                                                 sigma_bearing)
+        .covariance;
+  }
+};
+
+/// Naomark sensor: a camera camera_height above the floor turned to face the mark (alpha = 0),
+/// marks of mark_diameter centred mark_height up, angular noise as NaomarkNoise.
+template <typename Scalar> struct NaomarkModel {
+  Scalar mark_diameter = Scalar(0.155);
+  Scalar camera_height = Scalar(0.50);
+  Scalar mark_height = Scalar(0.35);
+  NaomarkNoise<Scalar> noise;
+  /// Covariance of a mark seen at p_robot, from observeNaomark() of the noise-free detection.
+  Matrix2<Scalar> covarianceAt(const Vector2<Scalar>& p_robot) const {
+    const Scalar ground = p_robot.norm();
+    const Scalar drop = camera_height - mark_height;
+    MarkDetection<Scalar> detection;
+    detection.beta = std::atan2(drop, ground);
+    detection.size_x = Scalar(2) * std::atan(mark_diameter / (Scalar(2) * std::hypot(ground, drop)));
+    detection.T_robot_camera = Isometry3<Scalar>::Identity();
+    detection.T_robot_camera.linear() = Eigen::AngleAxis<Scalar>(std::atan2(p_robot.y(), p_robot.x()),
+                                                                 Vector3<Scalar>::UnitZ())
+                                            .toRotationMatrix();
+    detection.T_robot_camera.translation() = Vector3<Scalar>(Scalar(0), Scalar(0), camera_height);
+    const auto observation = observeNaomark(detection, mark_diameter, noise);
+    return observation ? observation->covariance
+                       : Matrix2<Scalar>::Constant(std::numeric_limits<Scalar>::quiet_NaN());
+  }
+};
+
+/// @brief Cramer-Rao bound of (x, y, heading) at a hypothetical pose: I^-1 with
+/// I = sum J_i^T W_i J_i over the known landmarks (pose_estimate.hpp's poseInformation), each
+/// seen with the model's covariance at its noise-free robot-frame position. An efficient
+/// estimator (the ML solver) reaches it to first order.
+/// @param model anything with `Matrix2<Scalar> covarianceAt(const Vector2<Scalar>& p_robot) const`
+/// @return kTooFewLandmarks (< 2), kNonFiniteInput, kInvalidCovariance (the model's), or
+/// kDegenerateGeometry (singular information: coincident landmarks)
+template <typename Scalar, typename SensorModel>
+Result<Matrix3<Scalar>> predictPoseCovariance(const Pose2<Scalar>& T_map_robot,
+                                              const std::vector<Vector2<Scalar>>& landmarks_map,
+                                              const SensorModel& model) {
+  if (landmarks_map.size() < 2) return Error::kTooFewLandmarks;
+  if (!T_map_robot.isFinite()) return Error::kNonFiniteInput;
+  const Pose2<Scalar> T_robot_map = T_map_robot.inverse();
+  std::vector<Correspondence<Scalar>> correspondences;
+  correspondences.reserve(landmarks_map.size());
+  for (const auto& p_map : landmarks_map) {
+    Correspondence<Scalar> c;
+    c.p_map = p_map;
+    c.p_robot = T_robot_map * p_map;
+    c.cov_robot = model.covarianceAt(c.p_robot);
+    if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
+    correspondences.push_back(c);
+  }
+  const Matrix3<Scalar> information = poseInformation(correspondences, T_map_robot);
+  const Eigen::LDLT<Matrix3<Scalar>> solver(information);
+  const Scalar scale = information.diagonal().maxCoeff();
+  if (solver.info() != Eigen::Success || !(solver.vectorD().minCoeff() > scale * Scalar(1e3) * std::numeric_limits<Scalar>::epsilon())) {
+    return Error::kDegenerateGeometry;
+  }
+  return Matrix3<Scalar>(solver.solve(Matrix3<Scalar>::Identity()));
+}
+
+}  // namespace comap
