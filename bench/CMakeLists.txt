@@ -5,3 +5,8 @@ add_executable(comap_bench ${comap_bench_sources})
 target_include_directories(comap_bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(comap_bench PRIVATE comap::comap comap_warnings benchmark::benchmark_main)
 add_test(NAME comap_bench COMMAND comap_bench --benchmark_counters_tabular=true)
+# GCC 12 at -O3 reports false array-bounds / stringop-overread warnings inside Eigen::umeyama's
+# vectorized 2-D means (the peer benchmarked against), not in comap's code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(pose_solver_bench.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds;-Wno-stringop-overread")
+endif()

@@ -8,7 +8,8 @@
 namespace {
 
 template <typename Scalar> void BM_ClosedForm(benchmark::State& state) {
-  const auto problem = comap::bench::makeProblem<Scalar>(static_cast<int>(state.range(0)), 7);
+  // The closed form's own input: point pairs with scalar weights (weightedPairsOf).
+  const auto problem = comap::weightedPairsOf(comap::bench::makeProblem<Scalar>(static_cast<int>(state.range(0)), 7));
   for (auto _ : state) benchmark::DoNotOptimize(comap::solvePose2(problem));
   comap::bench::reportPerLandmark(state);
 }

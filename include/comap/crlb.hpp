@@ -71,10 +71,12 @@ Result<Matrix3<Scalar>> predictPoseCovariance(const Pose2<Scalar>& T_map_robot,
   std::vector<Correspondence<Scalar>> correspondences;
   correspondences.reserve(landmarks_map.size());
   for (const auto& p_map : landmarks_map) {
+    if (!p_map.allFinite()) return Error::kNonFiniteInput;
     Correspondence<Scalar> c;
     c.p_map = p_map;
     c.p_robot = T_robot_map * p_map;
     c.cov_robot = model.covarianceAt(c.p_robot);
+    if (!c.cov_robot.allFinite()) return Error::kInvalidCovariance;  // the model failed (e.g. bad sigmas)
     if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
     correspondences.push_back(c);
   }

@@ -6,6 +6,7 @@
 #include <comap/types.hpp>
 
 #include <cmath>
+#include <limits>
 
 namespace comap {
 
@@ -48,7 +49,8 @@ template <typename Scalar> struct Observation {
 };
 
 /// @brief Is @p covariance a finite, symmetric, positive definite 2x2 matrix?
-/// Symmetric to a relative 1e-6 (float: 1e-4); positive definite: a > 0, d > 0, a d - b^2 > 0.
+/// Symmetric to a relative 1e-6 (float: 1e-4); positive definite: a > 0, d > 0 and
+/// a d - b^2 > 64 epsilon a d (so a rank-1 matrix with rounding errors is not accepted).
 template <typename Scalar> Status checkCovariance(const Matrix2<Scalar>& covariance) {
   if (!covariance.allFinite()) return Error::kNonFiniteInput;
   const Scalar a = covariance(0, 0);
@@ -56,7 +58,10 @@ template <typename Scalar> Status checkCovariance(const Matrix2<Scalar>& covaria
   const Scalar b = Scalar(0.5) * (covariance(0, 1) + covariance(1, 0));
   const Scalar asymmetry_tolerance = (sizeof(Scalar) >= 8 ? Scalar(1e-6) : Scalar(1e-4)) * (std::abs(a) + std::abs(d));
   if (std::abs(covariance(0, 1) - covariance(1, 0)) > asymmetry_tolerance) return Error::kInvalidCovariance;
-  if (!(a > Scalar(0) && d > Scalar(0) && a * d - b * b > Scalar(0))) return Error::kInvalidCovariance;
+  // Positive definite beyond rounding: a rank-1 matrix computed in floating point (a zero sigma)
+  // can come out with a d - b^2 a few ulps above 0.
+  const Scalar determinant_floor = Scalar(64) * std::numeric_limits<Scalar>::epsilon() * a * d;
+  if (!(a > Scalar(0) && d > Scalar(0) && a * d - b * b > determinant_floor)) return Error::kInvalidCovariance;
   return {};
 }
 

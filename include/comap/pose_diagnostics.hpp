@@ -30,7 +30,10 @@ template <typename Scalar> PoseDiagnostics<Scalar> diagnose(const Matrix3<Scalar
   const Scalar smallest = eigen.eigenvalues().minCoeff();
   const Scalar largest = eigen.eigenvalues().maxCoeff();
   // cond(I) = cond(I^-1): the covariance's largest over smallest eigenvalue.
-  diagnostics.condition_number = smallest > Scalar(0) ? largest / smallest : std::numeric_limits<Scalar>::infinity();
+  // An eigenvalue at the rounding level of the largest is zero: the matrix is singular.
+  const Scalar singular = Scalar(16) * std::numeric_limits<Scalar>::epsilon() * std::abs(largest);
+  diagnostics.condition_number =
+      smallest > singular ? largest / smallest : std::numeric_limits<Scalar>::infinity();
   diagnostics.position_sigma = std::sqrt(std::max(Scalar(0), cov_pose(0, 0) + cov_pose(1, 1)));
   diagnostics.heading_sigma = std::sqrt(std::max(Scalar(0), cov_pose(2, 2)));
   return diagnostics;

@@ -2,93 +2,149 @@
 /// solvePose2(): the optimal closed-form robot pose from all correspondences in one O(n) pass.
 #pragma once
 
+#include <comap/angles.hpp>
 #include <comap/correspondence.hpp>
 #include <comap/pose2.hpp>
 #include <comap/pose_diagnostics.hpp>
 #include <comap/pose_estimate.hpp>
 #include <comap/result.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
 namespace comap {
 
+/// A point seen in the robot frame matched to its map position, with a scalar weight
+/// w = 1 / sigma^2: the lean input of the closed form (24 bytes in float, 40 in double).
+template <typename Scalar> struct WeightedPointPair {
+  Vector2<Scalar> p_robot = Vector2<Scalar>::Zero();
+  Vector2<Scalar> p_map = Vector2<Scalar>::Zero();
+  Scalar weight = Scalar(1);
+};
+
+/// @brief The closed form's scalar weights of correspondences: w_i = 2 / tr(cov_robot_i + cov_map_i)
+/// (= 1 / sigma_i^2 for isotropic noise).
+template <typename Scalar>
+std::vector<WeightedPointPair<Scalar>> weightedPairsOf(const std::vector<Correspondence<Scalar>>& correspondences) {
+  std::vector<WeightedPointPair<Scalar>> pairs;
+  pairs.reserve(correspondences.size());
+  for (const auto& c : correspondences) {
+    pairs.push_back({c.p_robot, c.p_map, Scalar(2) / (c.cov_robot.trace() + c.cov_map.trace())});
+  }
+  return pairs;
+}
+
+namespace detail {
+
+template <typename Scalar> double closedFormWeight(const WeightedPointPair<Scalar>& pair) {
+  return static_cast<double>(pair.weight);
+}
+template <typename Scalar> double closedFormWeight(const Correspondence<Scalar>& c) {
+  return 2.0 / (static_cast<double>(c.cov_robot.trace()) + static_cast<double>(c.cov_map.trace()));
+}
+
+/// The closed form over anything with p_robot, p_map and a closedFormWeight().
+template <typename Scalar, typename Pair>
+Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, const GeometryGate& gate) {
+  const std::size_t n = pairs.size();
+  if (n < 2) return Error::kTooFewLandmarks;
+  using V = Eigen::Vector2d;
+  const V l0 = pairs.front().p_robot.template cast<double>();
+  const V g0 = pairs.front().p_map.template cast<double>();
+  double sum_w = 0.0;
+  double min_w = std::numeric_limits<double>::infinity();
+  V sum_a = V::Zero(), sum_b = V::Zero();
+  V sum_ab = V::Zero();        // (sum w a_x b_x, sum w a_y b_y)
+  V sum_ab_swapped = V::Zero();  // (sum w a_x b_y, sum w a_y b_x)
+  V sum_aa = V::Zero(), sum_bb = V::Zero();
+  for (const auto& pair : pairs) {
+    const double w = closedFormWeight(pair);
+    const V a = pair.p_robot.template cast<double>() - l0;
+    const V b = pair.p_map.template cast<double>() - g0;
+    const V wa = w * a;
+    const V wb = w * b;
+    sum_w += w;
+    min_w = std::min(min_w, w);
+    sum_a += wa;
+    sum_b += wb;
+    sum_ab += wa.cwiseProduct(b);
+    sum_ab_swapped += wa.cwiseProduct(V(b.y(), b.x()));
+    sum_aa += wa.cwiseProduct(a);
+    sum_bb += wb.cwiseProduct(b);
+  }
+  const double checksum = sum_w + sum_a.sum() + sum_b.sum() + sum_ab.sum() + sum_ab_swapped.sum() + sum_aa.sum() + sum_bb.sum();
+  if (!std::isfinite(checksum)) return Error::kNonFiniteInput;
+  if (!(min_w > 0.0) || !std::isfinite(sum_w)) return Error::kInvalidCovariance;
+  const V mean_a = sum_a / sum_w;
+  const V mean_b = sum_b / sum_w;
+  const double dot = sum_ab.sum() - sum_w * mean_a.dot(mean_b);
+  const double cross = (sum_ab_swapped.x() - sum_ab_swapped.y()) - sum_w * (mean_a.x() * mean_b.y() - mean_a.y() * mean_b.x());
+  const double spread_robot = sum_aa.sum() - sum_w * mean_a.squaredNorm();
+  const double spread_map = sum_bb.sum() - sum_w * mean_b.squaredNorm();
+  // Coincident: the weighted spread is at the level of rounding of the shifted coordinates.
+  const double eps = std::numeric_limits<Scalar>::epsilon();
+  const double tolerance = 16.0 * eps * (sum_aa.sum() + sum_bb.sum()) + std::numeric_limits<double>::min();
+  if (!(spread_robot > tolerance) || !(spread_map > tolerance)) return Error::kCoincidentLandmarks;
+  const double length = std::sqrt(dot * dot + cross * cross);
+  if (!(length > 0.0)) return Error::kDegenerateGeometry;
+  const double c = dot / length;  // cos and sin of the heading, without trigonometry
+  const double s = cross / length;
+  const V centroid_l = l0 + mean_a;
+  const V rotated = V(c * centroid_l.x() - s * centroid_l.y(), s * centroid_l.x() + c * centroid_l.y());
+  const V t = g0 + mean_b - rotated;
+  double heading = std::atan2(cross, dot);
+  if (heading <= -pi<double>) heading = pi<double>;
+  PoseEstimate<Scalar> estimate;
+  estimate.T_map_robot = {Scalar(t.x()), Scalar(t.y()), Scalar(heading)};
+  const double cost = std::max(0.0, spread_robot + spread_map - 2.0 * length);
+  estimate.cost = Scalar(cost);
+  estimate.rms_residual = Scalar(std::sqrt(cost / sum_w));
+  estimate.num_used = static_cast<int>(n);
+  // v = R S l_bar = (-(R l_bar)_y, (R l_bar)_x): the lever arm from the landmark centroid.
+  const double vx = -rotated.y(), vy = rotated.x();
+  const double inv_spread = 1.0 / spread_robot, inv_w = 1.0 / sum_w;
+  estimate.cov_pose << Scalar(inv_w + vx * vx * inv_spread), Scalar(vx * vy * inv_spread), Scalar(-vx * inv_spread),
+      Scalar(vx * vy * inv_spread), Scalar(inv_w + vy * vy * inv_spread), Scalar(-vy * inv_spread),
+      Scalar(-vx * inv_spread), Scalar(-vy * inv_spread), Scalar(inv_spread);
+  if (!(std::sqrt(inv_spread) <= gate.max_heading_sigma)) return Error::kDegenerateGeometry;
+  return estimate;
+}
+
+}  // namespace detail
+
 /// @brief Weighted least-squares rigid alignment in 2-D (weighted Procrustes; Umeyama 1991 for
 /// d = 2 without scale, with no SVD and no reflection): minimizes sum w_i |g_i - R l_i - t|^2 by
 ///   a_i = l_i - l_bar, b_i = g_i - g_bar (weighted centroids),
-///   heading = atan2(sum w a_i x b_i, sum w a_i . b_i),  t = g_bar - R l_bar,
-/// with w_i = 2 / tr(cov_robot_i + cov_map_i) (= 1 / sigma_i^2 for isotropic noise). One pass,
-/// shifted by the first correspondence and accumulated in double, so map coordinates of 1e6 m
-/// lose nothing. cov_pose is the inverse information of the isotropic model, in closed form:
+///   heading = atan2(sum w a_i x b_i, sum w a_i . b_i),  t = g_bar - R l_bar.
+/// One pass, shifted by the first pair and accumulated in double, so map coordinates of 1e6 m
+/// lose nothing; no allocation. cov_pose is the inverse information of the isotropic model
+/// (w_i = 1 / sigma_i^2), in closed form:
 ///   Var(heading) = 1 / S,  Cov(t) = I / W + v v^T / S,  Cov(t, heading) = -v / S,
 /// S = sum w |a_i|^2, W = sum w, v = R [0 -1; 1 0] l_bar (notes/estimation.md, section 3.3);
-/// cost = sum w |r_i|^2 at the optimum, rms_residual its weighted RMS. Exact (ML) for isotropic
-/// noise; for range-bearing noise use it to start refinePose().
+/// cost = sum w |r_i|^2 at the optimum, rms_residual = sqrt(cost / W). Exact (ML) for isotropic
+/// noise; with range-bearing noise it starts refinePose().
 /// @return kTooFewLandmarks (n < 2), kNonFiniteInput, kInvalidCovariance (a weight <= 0 or not
 /// finite), kCoincidentLandmarks (all robot-frame points, or all map points, at one point),
 /// kDegenerateGeometry (heading sigma above gate.max_heading_sigma)
 template <typename Scalar>
+Result<PoseEstimate<Scalar>> solvePose2(const std::vector<WeightedPointPair<Scalar>>& pairs, const GeometryGate& gate = {}) {
+  static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
+  return detail::solveClosedForm<Scalar>(pairs, gate);
+}
+
+/// @brief solvePose2() on correspondences, weighted by weightedPairsOf(); the covariances must be
+/// positive definite (checkCorrespondence), not only of positive trace.
+/// @return as above, and kInvalidCovariance for a covariance that is not
+template <typename Scalar>
 Result<PoseEstimate<Scalar>> solvePose2(const std::vector<Correspondence<Scalar>>& correspondences,
                                         const GeometryGate& gate = {}) {
-  static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
-  const std::size_t n = correspondences.size();
-  if (n < 2) return Error::kTooFewLandmarks;
-  const auto& reference = correspondences.front();
-  const double l0x = double(reference.p_robot.x()), l0y = double(reference.p_robot.y());
-  const double g0x = double(reference.p_map.x()), g0y = double(reference.p_map.y());
-  double sum_w = 0, sum_ax = 0, sum_ay = 0, sum_bx = 0, sum_by = 0;
-  double sum_dot = 0, sum_cross = 0, sum_aa = 0, sum_bb = 0;
-  bool finite = true;
+  if (correspondences.size() < 2) return Error::kTooFewLandmarks;
   for (const auto& c : correspondences) {
-    const double trace = double(c.cov_robot.trace()) + double(c.cov_map.trace());
-    const double w = 2.0 / trace;
-    const double ax = double(c.p_robot.x()) - l0x, ay = double(c.p_robot.y()) - l0y;
-    const double bx = double(c.p_map.x()) - g0x, by = double(c.p_map.y()) - g0y;
-    finite = finite && (w > 0.0) && (w < std::numeric_limits<double>::infinity());
-    sum_w += w;
-    sum_ax += w * ax;
-    sum_ay += w * ay;
-    sum_bx += w * bx;
-    sum_by += w * by;
-    sum_dot += w * (ax * bx + ay * by);
-    sum_cross += w * (ax * by - ay * bx);
-    sum_aa += w * (ax * ax + ay * ay);
-    sum_bb += w * (bx * bx + by * by);
+    if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
   }
-  const double centre_check = sum_ax + sum_ay + sum_bx + sum_by + sum_dot + sum_cross + sum_aa + sum_bb;
-  if (!std::isfinite(centre_check) || !std::isfinite(sum_w)) return Error::kNonFiniteInput;
-  if (!finite) return Error::kInvalidCovariance;
-  const double mean_ax = sum_ax / sum_w, mean_ay = sum_ay / sum_w;
-  const double mean_bx = sum_bx / sum_w, mean_by = sum_by / sum_w;
-  const double dot = sum_dot - sum_w * (mean_ax * mean_bx + mean_ay * mean_by);
-  const double cross = sum_cross - sum_w * (mean_ax * mean_by - mean_ay * mean_bx);
-  const double spread_robot = sum_aa - sum_w * (mean_ax * mean_ax + mean_ay * mean_ay);
-  const double spread_map = sum_bb - sum_w * (mean_bx * mean_bx + mean_by * mean_by);
-  // Coincident: the weighted spread is at the level of rounding of the shifted coordinates.
-  const double eps = std::numeric_limits<Scalar>::epsilon();
-  const double tolerance = 16.0 * eps * (sum_aa + sum_bb) + std::numeric_limits<double>::min();
-  if (!(spread_robot > tolerance) || !(spread_map > tolerance)) return Error::kCoincidentLandmarks;
-  const double heading = std::atan2(cross, dot);
-  const double c = std::cos(heading), s = std::sin(heading);
-  const double centroid_lx = l0x + mean_ax, centroid_ly = l0y + mean_ay;
-  const double tx = g0x + mean_bx - (c * centroid_lx - s * centroid_ly);
-  const double ty = g0y + mean_by - (s * centroid_lx + c * centroid_ly);
-  PoseEstimate<Scalar> estimate;
-  estimate.T_map_robot = {Scalar(tx), Scalar(ty), wrapAngle(Scalar(heading))};
-  const double cost = std::max(0.0, spread_robot + spread_map - 2.0 * std::hypot(dot, cross));
-  estimate.cost = Scalar(cost);
-  estimate.rms_residual = Scalar(std::sqrt(cost / sum_w));
-  estimate.num_used = static_cast<int>(n);
-  // v = R S l_bar = (-(s lx + c ly), c lx - s ly): the lever arm from the landmark centroid.
-  const double vx = -(s * centroid_lx + c * centroid_ly), vy = c * centroid_lx - s * centroid_ly;
-  Matrix3<Scalar> covariance;
-  covariance << Scalar(1.0 / sum_w + vx * vx / spread_robot), Scalar(vx * vy / spread_robot), Scalar(-vx / spread_robot),
-      Scalar(vx * vy / spread_robot), Scalar(1.0 / sum_w + vy * vy / spread_robot), Scalar(-vy / spread_robot),
-      Scalar(-vx / spread_robot), Scalar(-vy / spread_robot), Scalar(1.0 / spread_robot);
-  estimate.cov_pose = covariance;
-  if (const Status determined = checkGeometry(estimate.cov_pose, gate); !determined) return determined.error();
-  return estimate;
+  return detail::solveClosedForm<Scalar>(correspondences, gate);
 }
 
 }  // namespace comap

@@ -44,6 +44,15 @@ template <typename Scalar> Scalar mahalanobisSquared(const Correspondence<Scalar
   return terms.residual.dot(terms.weight * terms.residual);
 }
 
+/// @brief The same with the pose's own uncertainty added: e^T (W^-1 + J cov_pose J^T)^-1 e with
+/// J = [-R^T | -S R^T (g - t)], the gate for a correspondence tested against an estimated pose.
+template <typename Scalar>
+Scalar mahalanobisSquared(const Correspondence<Scalar>& c, const Pose2<Scalar>& T, const Matrix3<Scalar>& cov_pose) {
+  const auto terms = detail::residualTerms(c, T.rotation(), T.translation());
+  const Matrix2<Scalar> covariance = terms.weight.inverse() + terms.jacobian * cov_pose * terms.jacobian.transpose();
+  return terms.residual.dot(covariance.inverse() * terms.residual);
+}
+
 namespace detail {
 
 /// Pose from two correspondences: heading atan2(dl x dg, dl . dg), translation through the midpoints.
@@ -67,10 +76,12 @@ bool pairPose(const Correspondence<Scalar>& a, const Correspondence<Scalar>& b, 
 }  // namespace detail
 
 /// @brief Misread-proof pose (RANSAC/MSAC-style hypothesize-and-verify; Fischler and Bolles 1981):
-/// 1. the ML fit of all correspondences is returned if every one passes the gate;
+/// 1. the ML fit of all correspondences is returned if every one passes the gate (with the fit's
+///    covariance added);
 /// 2. else every pair (or sampled pairs) proposes a pose, scored by how many correspondences pass
 ///    the chi-square gate (ties: lower truncated Mahalanobis cost);
-/// 3. the best consensus is refitted by refinePose() and re-gated until it is stable;
+/// 3. the best consensus is refitted by refinePose() and re-gated, with the refitted pose's own
+///    covariance added (mahalanobisSquared with cov_pose), until it is stable;
 /// 4. it is accepted with at least min_consensus members and a strict majority; the others are
 ///    listed in `rejected`.
 /// With 3 known landmarks and one misread the consensus is a bare pair, so the answer is
@@ -86,13 +97,16 @@ Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Sc
     if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
   }
   const Scalar gate = chiSquare2Quantile(options.gate_probability);
-  const auto allPass = [&](const Pose2<Scalar>& pose) {
-    return std::all_of(correspondences.begin(), correspondences.end(),
-                       [&](const Correspondence<Scalar>& c) { return mahalanobisSquared(c, pose) <= gate; });
+  const auto allPass = [&](const PoseEstimate<Scalar>& estimate) {
+    return std::all_of(correspondences.begin(), correspondences.end(), [&](const Correspondence<Scalar>& c) {
+      return mahalanobisSquared(c, estimate.T_map_robot, estimate.cov_pose) <= gate;
+    });
   };
-  if (auto all = solvePoseMaximumLikelihood(correspondences, options.refine); all && allPass(all->T_map_robot)) {
+  // A fit of everything that does not pass, or does not converge (a misread can stall Gauss-Newton),
+  // goes on to the hypotheses; degenerate geometry is the answer as it is.
+  if (auto all = solvePoseMaximumLikelihood(correspondences, options.refine); all && allPass(*all)) {
     return all;
-  } else if (!all && all.error() != Error::kCoincidentLandmarks) {
+  } else if (!all && all.error() != Error::kNoConvergence) {
     return all.error();
   }
   if (n < 3) return Error::kInconsistentObservations;
@@ -132,7 +146,7 @@ Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Sc
       best_pose = pose;
     }
   }
-  if (best_count == 0) return Error::kCoincidentLandmarks;
+  if (best_count == 0) return Error::kInconsistentObservations;
 
   // 3. Refit the consensus until its membership is stable.
   std::vector<char> inlier(n, 0);
@@ -151,7 +165,9 @@ Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Sc
     best_pose = refit->T_map_robot;
     bool changed = false;
     for (std::size_t k = 0; k < n; ++k) {
-      const char now = mahalanobisSquared(correspondences[k], best_pose) <= gate;
+      // Against the refitted pose, its own uncertainty counts: a precise near landmark outside the
+      // consensus is not rejected for the pose's error.
+      const char now = mahalanobisSquared(correspondences[k], best_pose, refit->cov_pose) <= gate;
       changed = changed || now != inlier[k];
       inlier[k] = now;
     }
