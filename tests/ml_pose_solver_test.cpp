@@ -2,6 +2,7 @@
 #include <comap/robust_pose_solver.hpp>
 
 #include "support/checks.hpp"
+#include "support/range_bearing.hpp"
 #include "support/error_checks.hpp"
 #include "support/geometry_oracles.hpp"
 #include "support/map_fixtures.hpp"
@@ -18,38 +19,6 @@
 namespace test = comap::test;
 
 namespace {
-
-/// Correspondences of @p points_map seen from @p truth by a range-bearing sensor (sigma_range [m],
-/// sigma_bearing [rad]); noise-free when @p rng is null. The covariance is that of
-/// Observation::fromRangeBearing at the measured range and bearing: anisotropic, long along the ray.
-template <typename Scalar>
-std::vector<comap::Correspondence<Scalar>> rangeBearing(const comap::Pose2<Scalar>& truth,
-                                                        const std::vector<comap::Vector2<Scalar>>& points_map,
-                                                        Scalar sigma_range, Scalar sigma_bearing,
-                                                        std::mt19937* rng = nullptr) {
-  std::normal_distribution<double> gaussian(0.0, 1.0);
-  std::vector<comap::Correspondence<Scalar>> correspondences;
-  const comap::Pose2<Scalar> T_robot_map = truth.inverse();
-  comap::LandmarkId id = 1;
-  for (const auto& p_map : points_map) {
-    const comap::Vector2<Scalar> p_robot = T_robot_map * p_map;
-    Scalar range = p_robot.norm();
-    Scalar bearing = std::atan2(p_robot.y(), p_robot.x());
-    if (rng != nullptr) {
-      range += sigma_range * static_cast<Scalar>(gaussian(*rng));
-      bearing += sigma_bearing * static_cast<Scalar>(gaussian(*rng));
-    }
-    const auto observation =
-        comap::Observation<Scalar>::fromRangeBearing(id, range, bearing, sigma_range, sigma_bearing);
-    comap::Correspondence<Scalar> c;
-    c.id = id++;
-    c.p_robot = observation.p_robot;
-    c.cov_robot = observation.covariance;
-    c.p_map = p_map;
-    correspondences.push_back(c);
-  }
-  return correspondences;
-}
 
 template <typename Scalar>
 Scalar totalMahalanobis(const std::vector<comap::Correspondence<Scalar>>& correspondences,
@@ -77,7 +46,7 @@ TEST_CASE_TEMPLATE("solvePoseMaximumLikelihood recovers random poses from noise-
     CAPTURE(trial);
     const auto truth = test::randomPose2<Scalar>(rng);
     const auto correspondences =
-        rangeBearing(truth, test::separatedPoints<Scalar>(rng, 2 + trial % 7), Scalar(0.05), Scalar(0.01));
+        comap::test::observeRangeBearing(truth, test::separatedPoints<Scalar>(rng, 2 + trial % 7), Scalar(0.05), Scalar(0.01));
     const auto estimate = comap::solvePoseMaximumLikelihood(correspondences);
     REQUIRE(estimate);
     CHECK(test::near(estimate->T_map_robot, truth, test::Tolerance<Scalar>::kPose));
@@ -95,7 +64,7 @@ TEST_CASE_TEMPLATE("refinePose converges to the truth from half a metre and half
   for (int trial = 0; trial < 50; ++trial) {
     CAPTURE(trial);
     const auto truth = test::randomPose2<Scalar>(rng);
-    const auto correspondences = rangeBearing(truth, test::separatedPoints<Scalar>(rng, 5), Scalar(0.05), Scalar(0.01));
+    const auto correspondences = comap::test::observeRangeBearing(truth, test::separatedPoints<Scalar>(rng, 5), Scalar(0.05), Scalar(0.01));
     const Scalar sign = trial % 2 == 0 ? Scalar(1) : Scalar(-1);
     const comap::Pose2<Scalar> start{truth.x + Scalar(0.5) * sign, truth.y - Scalar(0.5) * sign,
                                      comap::wrapAngle(truth.heading + Scalar(0.5) * sign)};
@@ -109,7 +78,7 @@ TEST_CASE_TEMPLATE("refinePose converges to the truth from half a metre and half
 TEST_CASE_TEMPLATE("refinePose from the exact pose stops after its first step", Scalar, float, double) {
   std::mt19937 rng(12);
   const auto truth = test::randomPose2<Scalar>(rng);
-  const auto correspondences = rangeBearing(truth, test::separatedPoints<Scalar>(rng, 4), Scalar(0.05), Scalar(0.01));
+  const auto correspondences = comap::test::observeRangeBearing(truth, test::separatedPoints<Scalar>(rng, 4), Scalar(0.05), Scalar(0.01));
   const auto estimate = comap::refinePose(correspondences, truth);
   REQUIRE(estimate);
   CHECK(estimate->iterations == 1);
@@ -125,7 +94,7 @@ TEST_CASE_TEMPLATE("solvePoseMaximumLikelihood lowers the Mahalanobis cost of th
     CAPTURE(trial);
     const auto truth = test::randomPose2<Scalar>(rng);
     const auto correspondences =
-        rangeBearing(truth, test::separatedPoints<Scalar>(rng, 6), Scalar(0.10), Scalar(0.005), &rng);
+        comap::test::observeRangeBearing(truth, test::separatedPoints<Scalar>(rng, 6), Scalar(0.10), Scalar(0.005), &rng);
     const auto closed = comap::solvePose2(correspondences);
     const auto ml = comap::solvePoseMaximumLikelihood(correspondences);
     REQUIRE(closed);
@@ -147,7 +116,7 @@ TEST_CASE_TEMPLATE("refinePose cov_pose is the inverse poseInformation at the re
       CAPTURE(trial);
       const auto truth = test::randomPose2<Scalar>(rng);
       const auto correspondences =
-          rangeBearing(truth, test::separatedPoints<Scalar>(rng, 5), Scalar(0.05), Scalar(0.01));
+          comap::test::observeRangeBearing(truth, test::separatedPoints<Scalar>(rng, 5), Scalar(0.05), Scalar(0.01));
       const auto estimate = comap::solvePoseMaximumLikelihood(correspondences);
       REQUIRE(estimate);
       const comap::Matrix3<Scalar> expected =
@@ -164,7 +133,7 @@ TEST_CASE_TEMPLATE("refinePose cov_pose is the inverse poseInformation at the re
       CAPTURE(trial);
       const auto truth = test::randomPose2<Scalar>(rng);
       const auto correspondences =
-          rangeBearing(truth, test::separatedPoints<Scalar>(rng, 5), Scalar(0.02), Scalar(0.002), &rng);
+          comap::test::observeRangeBearing(truth, test::separatedPoints<Scalar>(rng, 5), Scalar(0.02), Scalar(0.002), &rng);
       const auto estimate = comap::solvePoseMaximumLikelihood(correspondences);
       REQUIRE(estimate);
       const comap::Matrix3<Scalar> expected =
@@ -178,7 +147,7 @@ TEST_CASE_TEMPLATE("refinePose cov_pose is the inverse poseInformation at the re
 TEST_CASE_TEMPLATE("refinePose and solvePoseMaximumLikelihood report each error", Scalar, float, double) {
   std::mt19937 rng(41);
   const auto truth = test::randomPose2<Scalar>(rng);
-  auto correspondences = rangeBearing(truth, test::separatedPoints<Scalar>(rng, 4), Scalar(0.05), Scalar(0.01));
+  auto correspondences = comap::test::observeRangeBearing(truth, test::separatedPoints<Scalar>(rng, 4), Scalar(0.05), Scalar(0.01));
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
 
   SUBCASE("kTooFewLandmarks") {

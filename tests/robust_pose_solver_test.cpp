@@ -1,6 +1,7 @@
 #include <comap/robust_pose_solver.hpp>
 
 #include "support/checks.hpp"
+#include "support/range_bearing.hpp"
 #include "support/error_checks.hpp"
 #include "support/geometry_oracles.hpp"
 #include "support/map_fixtures.hpp"
@@ -18,37 +19,6 @@
 namespace test = comap::test;
 
 namespace {
-
-/// Correspondences (ids 1, 2, ...) of @p points_map seen from @p truth by a range-bearing sensor,
-/// noise-free when @p rng is null; covariance of Observation::fromRangeBearing.
-template <typename Scalar>
-std::vector<comap::Correspondence<Scalar>> observeRangeBearing(const comap::Pose2<Scalar>& truth,
-                                                               const std::vector<comap::Vector2<Scalar>>& points_map,
-                                                               Scalar sigma_range, Scalar sigma_bearing,
-                                                               std::mt19937* rng) {
-  std::normal_distribution<double> gaussian(0.0, 1.0);
-  std::vector<comap::Correspondence<Scalar>> correspondences;
-  const comap::Pose2<Scalar> T_robot_map = truth.inverse();
-  comap::LandmarkId id = 1;
-  for (const auto& p_map : points_map) {
-    const comap::Vector2<Scalar> p_robot = T_robot_map * p_map;
-    Scalar range = p_robot.norm();
-    Scalar bearing = std::atan2(p_robot.y(), p_robot.x());
-    if (rng != nullptr) {
-      range += sigma_range * static_cast<Scalar>(gaussian(*rng));
-      bearing += sigma_bearing * static_cast<Scalar>(gaussian(*rng));
-    }
-    const auto observation =
-        comap::Observation<Scalar>::fromRangeBearing(id, range, bearing, sigma_range, sigma_bearing);
-    comap::Correspondence<Scalar> c;
-    c.id = id++;
-    c.p_robot = observation.p_robot;
-    c.cov_robot = observation.covariance;
-    c.p_map = p_map;
-    correspondences.push_back(c);
-  }
-  return correspondences;
-}
 
 /// The observation of landmark @p seen read as landmark @p read_as: its id and map position.
 template <typename Scalar>
@@ -109,7 +79,7 @@ TEST_CASE_TEMPLATE("solvePoseRobust on clean data is the ML pose with nothing re
     CAPTURE(trial);
     const auto truth = test::randomPose2<Scalar>(rng);
     const auto correspondences =
-        observeRangeBearing(truth, test::separatedPoints<Scalar>(rng, 6, 1.0), Scalar(0.03), Scalar(0.01), &rng);
+        comap::test::observeRangeBearing(truth, test::separatedPoints<Scalar>(rng, 6, 1.0), Scalar(0.03), Scalar(0.01), &rng);
     const auto ml = comap::solvePoseMaximumLikelihood(correspondences);
     const auto robust = comap::solvePoseRobust(correspondences);
     REQUIRE(ml);
@@ -137,7 +107,7 @@ TEST_CASE_TEMPLATE("solvePoseRobust rejects the one misread of five known landma
   const int trials = 20;
   for (int trial = 0; trial < trials; ++trial) {
     CAPTURE(trial);
-    const auto clean = observeRangeBearing(truth, points, Scalar(0.03), Scalar(0.01), &rng);
+    const auto clean = comap::test::observeRangeBearing(truth, points, Scalar(0.03), Scalar(0.01), &rng);
     const std::size_t seen = static_cast<std::size_t>(trial % 5);
     const std::size_t read_as = (seen + 1 + static_cast<std::size_t>(trial / 5)) % 5;
     CAPTURE(seen);
@@ -172,7 +142,7 @@ TEST_CASE_TEMPLATE("solvePoseRobust on three known landmarks with one misread is
   points.resize(3);
   for (int trial = 0; trial < 6; ++trial) {
     CAPTURE(trial);
-    auto correspondences = observeRangeBearing(truth, points, Scalar(0.03), Scalar(0.01), &rng);
+    auto correspondences = comap::test::observeRangeBearing(truth, points, Scalar(0.03), Scalar(0.01), &rng);
     misread(correspondences, static_cast<std::size_t>(trial % 3), static_cast<std::size_t>((trial + 1 + trial / 3) % 3));
     CHECK(test::errorOf(comap::solvePoseRobust(correspondences)) == comap::Error::kInconsistentObservations);
   }
@@ -181,7 +151,7 @@ TEST_CASE_TEMPLATE("solvePoseRobust on three known landmarks with one misread is
 TEST_CASE_TEMPLATE("solvePoseRobust on two landmarks", Scalar, float, double) {
   const comap::Pose2<Scalar> truth{Scalar(0.5), Scalar(-1), Scalar(2.0)};
   SUBCASE("consistent: a pose") {
-    const auto correspondences = observeRangeBearing(
+    const auto correspondences = comap::test::observeRangeBearing(
         truth, {comap::Vector2<Scalar>(Scalar(1.5), Scalar(0)), comap::Vector2<Scalar>(Scalar(-0.5), Scalar(1))},
         Scalar(0.03), Scalar(0.01), nullptr);
     const auto robust = comap::solvePoseRobust(correspondences);
@@ -208,7 +178,7 @@ TEST_CASE_TEMPLATE("solvePoseRobust with sampled pairs rejects every misread of 
     CAPTURE(trial);
     const auto truth = test::randomPose2<Scalar>(rng);
     const auto points = test::separatedPoints<Scalar>(rng, count, 0.5);
-    auto correspondences = observeRangeBearing(truth, points, Scalar(0.02), Scalar(0.002), &rng);
+    auto correspondences = comap::test::observeRangeBearing(truth, points, Scalar(0.02), Scalar(0.002), &rng);
     std::vector<std::size_t> order(count);
     for (int k = 0; k < count; ++k) order[static_cast<std::size_t>(k)] = static_cast<std::size_t>(k);
     std::shuffle(order.begin(), order.end(), rng);
@@ -240,7 +210,7 @@ TEST_CASE_TEMPLATE("solvePoseRobust with sampled pairs rejects every misread of 
 }
 
 TEST_CASE_TEMPLATE("solvePoseRobust reports each error", Scalar, float, double) {
-  auto correspondences = observeRangeBearing(fiveLandmarksRobot<Scalar>(), fiveLandmarks<Scalar>(), Scalar(0.03),
+  auto correspondences = comap::test::observeRangeBearing(fiveLandmarksRobot<Scalar>(), fiveLandmarks<Scalar>(), Scalar(0.03),
                                              Scalar(0.01), nullptr);
   SUBCASE("kTooFewLandmarks") {
     correspondences.resize(1);
@@ -270,7 +240,7 @@ TEST_CASE_TEMPLATE("solvePoseRobust reports each error", Scalar, float, double) 
   }
   SUBCASE("an unconverged fit of everything goes on to the pair hypotheses") {
     std::mt19937 rng(29);
-    const auto noisy = observeRangeBearing(fiveLandmarksRobot<Scalar>(), fiveLandmarks<Scalar>(), Scalar(0.3),
+    const auto noisy = comap::test::observeRangeBearing(fiveLandmarksRobot<Scalar>(), fiveLandmarks<Scalar>(), Scalar(0.3),
                                            Scalar(0.002), &rng);
     comap::RobustOptions<Scalar> options;
     options.refine.max_iterations = 1;  // the closed-form start is not the ML pose: one step is not enough
