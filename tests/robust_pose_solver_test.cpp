@@ -135,6 +135,49 @@ TEST_CASE_TEMPLATE("solvePoseRobust rejects the one misread of five known landma
   CHECK(exactly >= trials - 2);
 }
 
+// A look from the accuracy test (five known landmarks, seed 303, trial 331) in which observation 5,
+// of landmark 5, was read as landmark 1. Landmark 3 is 2.04 m away: it sits just outside the gate
+// of the three-member fit without it, but inside the fit of all four correct observations; the
+// consensus must grow to it rather than settle on three.
+TEST_CASE_TEMPLATE("solvePoseRobust grows the consensus to a correct observation that only the larger fit admits",
+                   Scalar, float, double) {
+  const auto correspondence = [](comap::LandmarkId id, double lx, double ly, double cxx, double cxy, double cyy,
+                                 double gx, double gy) {
+    comap::Correspondence<Scalar> c;
+    c.id = id;
+    c.p_robot = comap::Vector2<double>(lx, ly).cast<Scalar>();
+    c.cov_robot << Scalar(cxx), Scalar(cxy), Scalar(cxy), Scalar(cyy);
+    c.p_map = comap::Vector2<double>(gx, gy).cast<Scalar>();
+    return c;
+  };
+  const std::vector<comap::Correspondence<Scalar>> correspondences{
+      correspondence(1, 0.38605178952865465, -0.50772483663092127, 0.00031995090652774165, -0.00036728682190011603,
+                     0.00052372770985636594, 1.1858961914092687, -1.3816940006433487),
+      correspondence(2, -0.26376991758373669, 0.68854010531112542, 0.00015694228543059428, -0.00026776270069557741,
+                     0.00075332899696602346, 0.62897899072557284, -2.5702071403484226),
+      correspondence(3, -1.4543140876404663, 1.1636856743326254, 0.0065831162376313018, -0.0049899626260722649,
+                     0.0043396937571604293, 0.8610190453123866, -4.0304289584955466),
+      correspondence(4, 1.4113730346203606, 3.6672906115922546, 0.014803669535006714, 0.034453468910806022,
+                     0.091067478416422112, -2.7539738707970427, -3.0283623552254246),
+      correspondence(1, -1.761375325650139, 1.9436847986828112, 0.012904237348013763, -0.013480628318829662,
+                     0.0155639632582161, 1.1858961914092687, -1.3816940006433487)};
+  const auto robust = comap::solvePoseRobust(correspondences);
+  REQUIRE(robust);
+  CHECK(robust->rejected == std::vector<comap::LandmarkId>{1});
+  CHECK(robust->num_used == 4);
+  const auto correct = comap::solvePoseMaximumLikelihood(
+      std::vector<comap::Correspondence<Scalar>>(correspondences.begin(), correspondences.end() - 1));
+  REQUIRE(correct);
+  CHECK(robust->T_map_robot.x == doctest::Approx(correct->T_map_robot.x).epsilon(test::Tolerance<Scalar>::kPose));
+  CHECK(robust->T_map_robot.y == doctest::Approx(correct->T_map_robot.y).epsilon(test::Tolerance<Scalar>::kPose));
+  CHECK(robust->T_map_robot.heading == doctest::Approx(correct->T_map_robot.heading).epsilon(test::Tolerance<Scalar>::kPose));
+  for (const auto& c : correspondences) {
+    CAPTURE(c.id);
+    const bool rejected = c.p_robot.x() < Scalar(-1.7);
+    CHECK((comap::mahalanobisSquared(c, robust->T_map_robot, robust->cov_pose) > gate99<Scalar>()) == rejected);
+  }
+}
+
 TEST_CASE_TEMPLATE("solvePoseRobust on three known landmarks with one misread is inconsistent", Scalar, float, double) {
   std::mt19937 rng(19);
   const auto truth = fiveLandmarksRobot<Scalar>();

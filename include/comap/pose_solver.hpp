@@ -77,8 +77,9 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   const double checksum = sum_w + sum_a.sum() + sum_b.sum() + sum_ab.sum() + sum_ab_swapped.sum() + sum_aa.sum() + sum_bb.sum();
   if (!std::isfinite(checksum)) return Error::kNonFiniteInput;
   if (!(min_w > 0.0) || !std::isfinite(sum_w)) return Error::kInvalidCovariance;
-  const V mean_a = sum_a / sum_w;
-  const V mean_b = sum_b / sum_w;
+  const double inv_w = 1.0 / sum_w;  // three divisions in all: 1 / W, 1 / |(dot, cross)|, 1 / S
+  const V mean_a = sum_a * inv_w;
+  const V mean_b = sum_b * inv_w;
   const double dot = sum_ab.sum() - sum_w * mean_a.dot(mean_b);
   const double cross = (sum_ab_swapped.x() - sum_ab_swapped.y()) - sum_w * (mean_a.x() * mean_b.y() - mean_a.y() * mean_b.x());
   const double spread_robot = sum_aa.sum() - sum_w * mean_a.squaredNorm();
@@ -89,27 +90,30 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   if (!(spread_robot > tolerance) || !(spread_map > tolerance)) return Error::kCoincidentLandmarks;
   const double length = std::sqrt(dot * dot + cross * cross);
   if (!(length > 0.0)) return Error::kDegenerateGeometry;
-  const double c = dot / length;  // cos and sin of the heading, without trigonometry
-  const double s = cross / length;
+  const double inv_spread = 1.0 / spread_robot;
+  const double max_sigma = static_cast<double>(gate.max_heading_sigma);
+  if (!(inv_spread <= max_sigma * max_sigma)) return Error::kDegenerateGeometry;
+  const double inv_length = 1.0 / length;
+  const double c = dot * inv_length;  // cos and sin of the heading, without trigonometry
+  const double s = cross * inv_length;
   const V centroid_l = l0 + mean_a;
   const V rotated = V(c * centroid_l.x() - s * centroid_l.y(), s * centroid_l.x() + c * centroid_l.y());
   const V t = g0 + mean_b - rotated;
   double heading = std::atan2(cross, dot);
   if (heading <= -pi<double>) heading = pi<double>;
-  PoseEstimate<Scalar> estimate;
+  Result<PoseEstimate<Scalar>> result = PoseEstimate<Scalar>{};  // filled in place, returned without a copy
+  PoseEstimate<Scalar>& estimate = *result;
   estimate.T_map_robot = {Scalar(t.x()), Scalar(t.y()), Scalar(heading)};
   const double cost = std::max(0.0, spread_robot + spread_map - 2.0 * length);
   estimate.cost = Scalar(cost);
-  estimate.rms_residual = Scalar(std::sqrt(cost / sum_w));
+  estimate.rms_residual = Scalar(std::sqrt(cost * inv_w));
   estimate.num_used = static_cast<int>(n);
   // v = R S l_bar = (-(R l_bar)_y, (R l_bar)_x): the lever arm from the landmark centroid.
   const double vx = -rotated.y(), vy = rotated.x();
-  const double inv_spread = 1.0 / spread_robot, inv_w = 1.0 / sum_w;
   estimate.cov_pose << Scalar(inv_w + vx * vx * inv_spread), Scalar(vx * vy * inv_spread), Scalar(-vx * inv_spread),
       Scalar(vx * vy * inv_spread), Scalar(inv_w + vy * vy * inv_spread), Scalar(-vy * inv_spread),
       Scalar(-vx * inv_spread), Scalar(-vy * inv_spread), Scalar(inv_spread);
-  if (!(std::sqrt(inv_spread) <= gate.max_heading_sigma)) return Error::kDegenerateGeometry;
-  return estimate;
+  return result;
 }
 
 }  // namespace detail

@@ -12,7 +12,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace comap {
@@ -24,7 +26,10 @@ template <typename Scalar> struct RobustOptions {
   Scalar gate_probability = Scalar(0.99);
   /// Hypothesize from every pair while there are at most this many pairs, else sample pairs.
   int max_exhaustive_pairs = 2000;
-  int sampled_pairs = 500;   ///< pairs drawn (seeded, reproducible) when there are too many
+  int sampled_pairs = 500;   ///< at most this many pairs drawn (seeded, reproducible) when there are too many
+  /// Sampling stops early once a pair of consensus members has been drawn with this probability:
+  /// after k >= ln(1 - confidence) / ln(1 - q^2) draws, q the best consensus fraction so far.
+  double confidence = 0.999;
   std::uint32_t seed = 1;
   /// A consensus is trusted only with at least this many members (a pair plus one witness) and a
   /// strict majority of the observations; otherwise kInconsistentObservations.
@@ -73,17 +78,115 @@ bool pairPose(const Correspondence<Scalar>& a, const Correspondence<Scalar>& b, 
   return true;
 }
 
+/// A consensus: its members, its ML fit and its truncated cost sum min(d_i^2, gate).
+template <typename Scalar> struct Consensus {
+  std::vector<char> inlier;
+  std::size_t size = 0;
+  Scalar cost = std::numeric_limits<Scalar>::infinity();
+  Result<PoseEstimate<Scalar>> fit = Error::kInconsistentObservations;
+};
+
+/// Local optimization of a hypothesis (LO-RANSAC; Chum, Matas and Kittler 2003): gate at @p pose,
+/// refit the members by refinePose(), re-gate everyone with the refitted pose's covariance added,
+/// until the membership is stable. A consensus that cannot be fitted or does not settle is empty.
+template <typename Scalar>
+Consensus<Scalar> optimizeConsensus(const std::vector<Correspondence<Scalar>>& correspondences, Pose2<Scalar> pose,
+                                    Scalar gate, const RefineOptions<Scalar>& options) {
+  const std::size_t n = correspondences.size();
+  Consensus<Scalar> consensus;
+  consensus.inlier.assign(n, 0);
+  for (std::size_t k = 0; k < n; ++k) consensus.inlier[k] = mahalanobisSquared(correspondences[k], pose) <= gate;
+  std::vector<Correspondence<Scalar>> members;
+  for (int round = 0; round < 8; ++round) {
+    members.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      if (consensus.inlier[k]) members.push_back(correspondences[k]);
+    }
+    if (members.size() < 2) return {};
+    auto fit = refineValidated(members, pose, options);
+    if (!fit) return {};
+    pose = fit->T_map_robot;
+    bool changed = false;
+    Scalar cost = Scalar(0);
+    std::size_t size = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      // Against a fitted pose its own uncertainty counts: a precise near landmark outside the
+      // consensus is not rejected for the pose's error.
+      const Scalar d2 = mahalanobisSquared(correspondences[k], pose, fit->cov_pose);
+      const char now = d2 <= gate;
+      changed = changed || now != consensus.inlier[k];
+      consensus.inlier[k] = now;
+      size += static_cast<std::size_t>(now);
+      cost += std::min(d2, gate);
+    }
+    if (!changed) {
+      consensus.size = size;
+      consensus.cost = cost;
+      consensus.fit = std::move(fit);
+      return consensus;
+    }
+  }
+  return {};
+}
+
+/// Grows a settled consensus: an outsider in the grey zone (d^2 <= 4 gate) joins when the fit with
+/// it keeps every member and itself inside the gate. A fit of m members tests an outsider against
+/// a looser predictive covariance than a fit of m + 1 tests a member, so a correct observation just
+/// outside a smaller consensus can be a member of the larger one; a gross misread never is.
+template <typename Scalar>
+void growConsensus(const std::vector<Correspondence<Scalar>>& correspondences, Consensus<Scalar>& consensus,
+                   Scalar gate, const RefineOptions<Scalar>& options) {
+  const std::size_t n = correspondences.size();
+  bool grown = true;
+  while (grown && consensus.fit) {
+    grown = false;
+    std::size_t candidate = n;
+    Scalar candidate_d2 = Scalar(4) * gate;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (consensus.inlier[k]) continue;
+      const Scalar d2 = mahalanobisSquared(correspondences[k], consensus.fit->T_map_robot, consensus.fit->cov_pose);
+      if (d2 <= candidate_d2) {
+        candidate = k;
+        candidate_d2 = d2;
+      }
+    }
+    if (candidate == n) return;
+    std::vector<Correspondence<Scalar>> members;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (consensus.inlier[k] || k == candidate) members.push_back(correspondences[k]);
+    }
+    auto fit = refineValidated(members, consensus.fit->T_map_robot, options);
+    if (!fit) return;
+    Scalar cost = Scalar(0);
+    bool members_pass = true;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Scalar d2 = mahalanobisSquared(correspondences[k], fit->T_map_robot, fit->cov_pose);
+      const bool member = consensus.inlier[k] || k == candidate;
+      // Outsiders stay out: re-admitting everyone who now passes is the LO loop's job.
+      members_pass = members_pass && (!member || d2 <= gate);
+      cost += std::min(d2, gate);
+    }
+    if (!members_pass) return;
+    consensus.inlier[candidate] = 1;
+    ++consensus.size;
+    consensus.cost = cost;
+    consensus.fit = std::move(fit);
+    grown = true;
+  }
+}
+
 }  // namespace detail
 
-/// @brief Misread-proof pose (RANSAC/MSAC-style hypothesize-and-verify; Fischler and Bolles 1981):
+/// @brief Misread-proof pose (RANSAC/MSAC-style hypothesize-and-verify, Fischler and Bolles 1981,
+/// with local optimization, Chum et al. 2003):
 /// 1. the ML fit of all correspondences is returned if every one passes the gate (with the fit's
 ///    covariance added);
-/// 2. else every pair (or sampled pairs) proposes a pose, scored by how many correspondences pass
-///    the chi-square gate (ties: lower truncated Mahalanobis cost);
-/// 3. the best consensus is refitted by refinePose() and re-gated, with the refitted pose's own
-///    covariance added (mahalanobisSquared with cov_pose), until it is stable;
-/// 4. it is accepted with at least min_consensus members and a strict majority; the others are
-///    listed in `rejected`.
+/// 2. else every pair (or, above max_exhaustive_pairs, seeded random pairs until the adaptive
+///    RANSAC bound of `confidence` or sampled_pairs) proposes a pose; every hypothesis whose gated count
+///    reaches the best so far is locally optimized: its consensus refitted by refinePose() and
+///    re-gated with the fit's covariance added until stable;
+/// 3. the largest settled consensus wins (ties: lower truncated Mahalanobis cost); it is accepted
+///    with at least min_consensus members and a strict majority; the others are listed in `rejected`.
 /// With 3 known landmarks and one misread the consensus is a bare pair, so the answer is
 /// kInconsistentObservations, not a guess; with 4 or more the misread is identified.
 /// @return the errors of refinePose(), or kInconsistentObservations
@@ -111,73 +214,50 @@ Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Sc
   }
   if (n < 3) return Error::kInconsistentObservations;
 
-  // 2. Hypotheses.
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;
   const std::size_t total_pairs = n * (n - 1) / 2;
-  if (total_pairs <= static_cast<std::size_t>(options.max_exhaustive_pairs)) {
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = i + 1; j < n; ++j) pairs.emplace_back(i, j);
+  const bool exhaustive = total_pairs <= static_cast<std::size_t>(options.max_exhaustive_pairs);
+  const std::size_t max_draws = exhaustive ? total_pairs : static_cast<std::size_t>(std::max(options.sampled_pairs, 0));
+  std::mt19937 rng(options.seed);
+  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+  std::size_t i = 0, j = 0;  // the exhaustive walk: (0, 1), (0, 2), ..., (n - 2, n - 1)
+  std::size_t needed_draws = max_draws;
+  std::size_t best_raw_count = 0;
+  detail::Consensus<Scalar> best;
+  for (std::size_t draw = 0; draw < std::min(max_draws, needed_draws); ++draw) {
+    if (exhaustive) {
+      if (++j == n) j = ++i + 1;
+    } else {
+      do {
+        i = pick(rng);
+        j = pick(rng);
+      } while (i == j);
     }
-  } else {
-    std::mt19937 rng(options.seed);
-    std::uniform_int_distribution<std::size_t> pick(0, n - 1);
-    while (pairs.size() < static_cast<std::size_t>(options.sampled_pairs)) {
-      const std::size_t i = pick(rng);
-      const std::size_t j = pick(rng);
-      if (i != j) pairs.emplace_back(i, j);
-    }
-  }
-  std::size_t best_count = 0;
-  Scalar best_cost = std::numeric_limits<Scalar>::infinity();
-  Pose2<Scalar> best_pose;
-  for (const auto& [i, j] : pairs) {
     Pose2<Scalar> pose;
     if (!detail::pairPose(correspondences[i], correspondences[j], pose)) continue;
     std::size_t count = 0;
-    Scalar cost = Scalar(0);
-    for (const auto& c : correspondences) {
-      const Scalar d2 = mahalanobisSquared(c, pose);
-      if (d2 <= gate) ++count;
-      cost += std::min(d2, gate);
-    }
-    if (count > best_count || (count == best_count && cost < best_cost)) {
-      best_count = count;
-      best_cost = cost;
-      best_pose = pose;
+    for (const auto& c : correspondences) count += static_cast<std::size_t>(mahalanobisSquared(c, pose) <= gate);
+    if (count < 2 || count < best_raw_count) continue;
+    best_raw_count = count;
+    auto consensus = detail::optimizeConsensus(correspondences, pose, gate, options.refine);
+    detail::growConsensus(correspondences, consensus, gate, options.refine);
+    if (consensus.size > best.size || (consensus.size == best.size && consensus.cost < best.cost)) {
+      best = std::move(consensus);
+      if (!exhaustive && best.size < n) {
+        const double q = static_cast<double>(best.size) / static_cast<double>(n);
+        const double draws = std::ceil(std::log1p(-options.confidence) / std::log1p(-q * q));
+        if (std::isfinite(draws) && draws >= 0.0 && draws < static_cast<double>(max_draws)) {
+          needed_draws = static_cast<std::size_t>(draws);
+        }
+      }
     }
   }
-  if (best_count == 0) return Error::kInconsistentObservations;
-
-  // 3. Refit the consensus until its membership is stable.
-  std::vector<char> inlier(n, 0);
-  for (std::size_t k = 0; k < n; ++k) inlier[k] = mahalanobisSquared(correspondences[k], best_pose) <= gate;
-  Result<PoseEstimate<Scalar>> refit = Error::kInconsistentObservations;
-  for (int round = 0; round < 8; ++round) {
-    std::vector<Correspondence<Scalar>> members;
-    for (std::size_t k = 0; k < n; ++k) {
-      if (inlier[k]) members.push_back(correspondences[k]);
-    }
-    if (members.size() < static_cast<std::size_t>(std::max(options.min_consensus, 2)) || 2 * members.size() <= n) {
-      return Error::kInconsistentObservations;
-    }
-    refit = refinePose(members, best_pose, options.refine);
-    if (!refit) return refit.error();
-    best_pose = refit->T_map_robot;
-    bool changed = false;
-    for (std::size_t k = 0; k < n; ++k) {
-      // Against the refitted pose, its own uncertainty counts: a precise near landmark outside the
-      // consensus is not rejected for the pose's error.
-      const char now = mahalanobisSquared(correspondences[k], best_pose, refit->cov_pose) <= gate;
-      changed = changed || now != inlier[k];
-      inlier[k] = now;
-    }
-    if (!changed) break;
-    if (round == 7) return Error::kInconsistentObservations;
+  if (best.size < static_cast<std::size_t>(std::max(options.min_consensus, 2)) || 2 * best.size <= n || !best.fit) {
+    return Error::kInconsistentObservations;
   }
   for (std::size_t k = 0; k < n; ++k) {
-    if (!inlier[k]) refit->rejected.push_back(correspondences[k].id);
+    if (!best.inlier[k]) best.fit->rejected.push_back(correspondences[k].id);
   }
-  return refit;
+  return std::move(best.fit);
 }
 
 }  // namespace comap

@@ -381,10 +381,9 @@ TEST_CASE("solvePoseRobust never keeps a misread among five known landmarks") {
   CHECK(stats.outside_gate == 0);
 }
 
-TEST_CASE("solvePoseRobust identifies exactly the misread among five known landmarks in 99 percent of trials" *
-          doctest::may_fail()) {
-  // Open (issue 3): 96.5 % identified exactly; in the rest a correct, precise observation is
-  // rejected with the misread (2.5 %) or no consensus is trusted. The misread is never kept.
+TEST_CASE("solvePoseRobust identifies exactly the misread among five known landmarks in 99 percent of trials") {
+  // The misses left (0.75 %) are noise tails: a correct observation outside the 99 % gate even of
+  // the fit that leaves only the misread out.
   const auto& stats = fiveKnownMisreads();
   MESSAGE("5 known, one misread: " << describe(stats));
   CHECK(static_cast<double>(stats.identified) / kTrials >= 0.99);
@@ -414,11 +413,7 @@ TEST_CASE("solvePoseRobust never returns a pose outside the gate for three far k
   CHECK(stats.misread_accepted == 0);
 }
 
-TEST_CASE("solvePoseRobust answers kInconsistentObservations or a gated pose for three far known with a misread" *
-          doctest::may_fail()) {
-  // Fails (see the report): when no pair hypothesis keeps even its own two members inside the gate
-  // (long range ellipses, pair poses unweighted) the solver answers kCoincidentLandmarks, though no
-  // landmarks coincide.
+TEST_CASE("solvePoseRobust answers kInconsistentObservations or a gated pose for three far known with a misread") {
   const auto& stats = threeFarKnownMisreads();
   MESSAGE("3 far known, one misread: " << describe(stats));
   CHECK(stats.no_convergence == 0);
