@@ -16,9 +16,13 @@ struct ErrorOf {
   Error error = Error::kNonFiniteInput;
 };
 
+/// The Error of an error value: itself, or the `error` member of a parser's error (Error + message).
+inline Error errorCodeOf(Error error) { return error; }
+template <typename E> Error errorCodeOf(const E& error) { return error.error; }
+
 template <typename R> ErrorOf errorOf(const R& result) {
   if (result) return ErrorOf{true, Error::kNonFiniteInput};
-  return ErrorOf{false, result.error()};
+  return ErrorOf{false, errorCodeOf(result.error())};
 }
 
 inline bool operator==(const ErrorOf& outcome, Error expected) {
