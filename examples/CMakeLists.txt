@@ -4,6 +4,7 @@ cmake_minimum_required(VERSION 3.25)
 project(comap_examples LANGUAGES CXX)
 
 if(PROJECT_IS_TOP_LEVEL)
+  option(COMAP_WITH_NAOQI "Build examples/naoqi against the NAOqi SDK (libqi); fails if not found" OFF)
   find_package(comap CONFIG REQUIRED)
   enable_testing()
   add_library(comap_warnings INTERFACE)
@@ -17,3 +18,8 @@ add_test(NAME comap_demo_run COMMAND comap-demo WORKING_DIRECTORY "${CMAKE_CURRE
 add_executable(comap-usage usage.cpp)
 target_link_libraries(comap-usage PRIVATE comap::comap comap_warnings)
 add_test(NAME comap_usage_run COMMAND comap-usage)
+
+# The NAOqi example needs the SDK; examples/naoqi stops with a clear error when it is missing.
+if(COMAP_WITH_NAOQI)
+  add_subdirectory(naoqi)
+endif()

@@ -1,0 +1,76 @@
+// The Motion and Memory interfaces comap::naoqi::scanHeadSweeps needs, on libqi (NAOqi >= 2.5).
+// Part of the example, not of comap: written against the libqi documentation, not built here
+// (no SDK on comap's machines). Check the calls against your SDK before relying on them.
+#pragma once
+
+#include <comap/adapters/naoqi.hpp>
+
+#include <qi/anyobject.hpp>
+#include <qi/anyvalue.hpp>
+#include <qi/signal.hpp>
+
+#include <boost/function.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace naoqi_example {
+
+/// ALMotion through a qi::AnyObject (session->service("ALMotion").value()).
+class QiMotion {
+ public:
+  explicit QiMotion(qi::AnyObject motion) : motion_(std::move(motion)) {}
+
+  void setStiffnesses(const std::string& names, float stiffness) {
+    motion_.call<void>("setStiffnesses", names, stiffness);
+  }
+  void angleInterpolation(const std::string& joint, float angle, float seconds, bool absolute) {
+    motion_.call<void>("angleInterpolation", joint, angle, seconds, absolute);
+  }
+  std::vector<float> getAngles(const std::string& joint, bool use_sensors) {
+    return motion_.call<std::vector<float>>("getAngles", joint, use_sensors);
+  }
+  std::vector<float> getTransform(const std::string& name, int space, bool use_sensors) {
+    return motion_.call<std::vector<float>>("getTransform", name, space, use_sensors);
+  }
+
+ private:
+  qi::AnyObject motion_;
+};
+
+/// ALLandMarkDetection's subscription plus ALMemory's LandmarkDetected signal.
+class QiLandmarkMemory {
+ public:
+  using Value = qi::AnyValue;
+
+  QiLandmarkMemory(qi::AnyObject memory, qi::AnyObject landmark_detection)
+      : memory_(std::move(memory)), landmark_detection_(std::move(landmark_detection)) {}
+
+  void subscribe(const std::string& subscriber, int period_ms, float precision,
+                 std::function<void(const qi::AnyValue&)> on_value) {
+    landmark_detection_.call<void>("subscribe", subscriber, period_ms, precision);
+    try {
+      event_ = memory_.call<qi::AnyObject>("subscriber", std::string("LandmarkDetected"));
+      link_ = event_.connect("signal", boost::function<void(qi::AnyValue)>(
+                                           [on_value](qi::AnyValue value) { on_value(value); }));
+    } catch (...) {
+      landmark_detection_.call<void>("unsubscribe", subscriber);
+      throw;
+    }
+  }
+
+  void unsubscribe(const std::string& subscriber) {
+    event_.disconnect(link_);
+    event_ = qi::AnyObject();  // the signal dies with its subscriber object
+    landmark_detection_.call<void>("unsubscribe", subscriber);
+  }
+
+ private:
+  qi::AnyObject memory_;
+  qi::AnyObject landmark_detection_;
+  qi::AnyObject event_;
+  qi::SignalLink link_{};
+};
+
+}  // namespace naoqi_example
