@@ -172,7 +172,7 @@ TEST_CASE_TEMPLATE("scanHeadSweeps records per sweep with the study rules and fu
   CHECK(report->num_rejected == 1);
   CHECK(report->num_outside_sweeps == 1);  // the value delivered while unsubscribing
   REQUIRE(report->errors.size() == 1);
-  CHECK((report->errors[0].error == Error::kMalformedValue));  // not decomposed: doctest cannot print Error
+  CHECK((report->errors[0].error == Error::kMalformedInput));  // not decomposed: doctest cannot print Error
   CHECK(report->errors[0].message == "LandmarkDetected[1][0][0]: expected 6 numbers, got 2");
 
   const auto fused = comap::fuseSweeps(report->sweeps);

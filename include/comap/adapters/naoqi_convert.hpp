@@ -32,13 +32,13 @@ enum class ValueKind { kList, kNumber, kString, kOther };
 ///   static Child at(const Value&, std::size_t index);  // kList, index < size; Child has traits too
 ///   static double number(const Value&);                // kNumber: int or float alike
 ///   static std::string text(const Value&);             // kString
-/// Functions may throw (SDK accessors do); the parser turns an exception into a ParseError.
+/// Functions may throw (SDK accessors do); the parser turns an exception into a ValueError.
 template <typename Value> struct ValueTraits;
 
 /// A parse failure: the Error and a message naming the path, e.g.
 /// "LandmarkDetected[1][0][0]: expected 6 numbers, got 4".
-struct ParseError {
-  Error error = Error::kMalformedValue;
+struct ValueError {
+  Error error = Error::kMalformedInput;
   std::string message;
 };
 
@@ -83,14 +83,14 @@ inline std::string indexed(const std::string& path, std::size_t index) {
   return path + "[" + std::to_string(index) + "]";
 }
 
-inline ParseError malformed(const std::string& path, const std::string& problem) {
-  return {Error::kMalformedValue, path + ": " + problem};
+inline ValueError malformed(const std::string& path, const std::string& problem) {
+  return {Error::kMalformedInput, path + ": " + problem};
 }
 
 template <typename Value> ValueKind kindOf(const Value& value) { return ValueTraits<Value>::kind(value); }
 
 /// The number of elements of a list, or "expected a list, got a number".
-template <typename Value> Result<std::size_t, ParseError> listSize(const Value& value, const std::string& path) {
+template <typename Value> Result<std::size_t, ValueError> listSize(const Value& value, const std::string& path) {
   const ValueKind kind = kindOf(value);
   if (kind != ValueKind::kList) return malformed(path, std::string("expected a list, got ") + describeKind(kind));
   return ValueTraits<Value>::size(value);
@@ -98,7 +98,7 @@ template <typename Value> Result<std::size_t, ParseError> listSize(const Value& 
 
 /// A list of exactly N finite numbers, int or float.
 template <std::size_t N, typename Value>
-Result<std::array<double, N>, ParseError> readNumbers(const Value& value, const std::string& path) {
+Result<std::array<double, N>, ValueError> readNumbers(const Value& value, const std::string& path) {
   const std::string expected = "expected " + std::to_string(N) + (N == 1 ? " number" : " numbers");
   const ValueKind kind = kindOf(value);
   if (kind != ValueKind::kList) return malformed(path, expected + ", got " + describeKind(kind));
@@ -113,14 +113,14 @@ Result<std::array<double, N>, ParseError> readNumbers(const Value& value, const 
     }
     numbers[i] = ValueTraits<std::decay_t<decltype(element)>>::number(element);
     if (!std::isfinite(numbers[i])) {
-      return ParseError{Error::kNonFiniteInput, indexed(path, i) + ": not finite (" + formatNumber(numbers[i]) + ")"};
+      return ValueError{Error::kNonFiniteInput, indexed(path, i) + ": not finite (" + formatNumber(numbers[i]) + ")"};
     }
   }
   return numbers;
 }
 
 /// An integer in [low, high] that arrived as an int or an integral float.
-inline Result<std::int64_t, ParseError> toInteger(double number, double low, double high, const std::string& path,
+inline Result<std::int64_t, ValueError> toInteger(double number, double low, double high, const std::string& path,
                                                  const char* what) {
   if (number != std::floor(number) || number < low || number > high) {
     return malformed(path, std::string("expected ") + what + ", got " + formatNumber(number));
@@ -128,7 +128,7 @@ inline Result<std::int64_t, ParseError> toInteger(double number, double low, dou
   return static_cast<std::int64_t>(number);
 }
 
-inline Result<Timestamp, ParseError> toTimestamp(const std::array<double, 2>& numbers, const std::string& path) {
+inline Result<Timestamp, ValueError> toTimestamp(const std::array<double, 2>& numbers, const std::string& path) {
   const auto seconds = toInteger(numbers[0], 0.0, 9.2e18, indexed(path, 0), "whole seconds >= 0");
   if (!seconds) return seconds.error();
   const auto microseconds = toInteger(numbers[1], 0.0, 999999.0, indexed(path, 1), "whole microseconds in [0, 999999]");
@@ -142,7 +142,7 @@ template <typename Scalar> Isometry3<Scalar> toTransform(const std::array<double
 
 /// MarkInfo [ShapeInfo, ExtraInfo] = [[_, alpha, beta, sizeX, sizeY, heading], [MarkID]].
 template <typename Scalar, typename Value>
-Result<MarkDetection<Scalar>, ParseError> parseMarkInfo(const Value& value, const std::string& path) {
+Result<MarkDetection<Scalar>, ValueError> parseMarkInfo(const Value& value, const std::string& path) {
   const auto size = listSize(value, path);
   if (!size) return size.error();
   if (*size != 2) return malformed(path, "expected 2 elements [ShapeInfo, ExtraInfo], got " + std::to_string(*size));
@@ -163,7 +163,7 @@ Result<MarkDetection<Scalar>, ParseError> parseMarkInfo(const Value& value, cons
   const char* size_names[2] = {"sizeX", "sizeY"};
   for (std::size_t i = 3; i <= 4; ++i) {
     if (!(s[i] > 0.0 && s[i] < pi<double>)) {
-      return ParseError{Error::kAngleOutOfRange, indexed(shape_path, i) + ": " + size_names[i - 3] +
+      return ValueError{Error::kAngleOutOfRange, indexed(shape_path, i) + ": " + size_names[i - 3] +
                                                      " must lie in (0, pi), got " + formatNumber(s[i])};
     }
   }
@@ -180,7 +180,7 @@ Result<MarkDetection<Scalar>, ParseError> parseMarkInfo(const Value& value, cons
 }
 
 template <typename Scalar, typename Value>
-Result<LandmarkImage<Scalar>, ParseError> parseLandmarkDetectedUnguarded(const Value& value, const std::string& key) {
+Result<LandmarkImage<Scalar>, ValueError> parseLandmarkDetectedUnguarded(const Value& value, const std::string& key) {
   using Traits = ValueTraits<Value>;
   LandmarkImage<Scalar> image;
   const auto size = listSize(value, key);
@@ -233,20 +233,20 @@ Result<LandmarkImage<Scalar>, ParseError> parseLandmarkDetectedUnguarded(const V
 /// TimeStamp [s, us]; MarkInfo [[_, alpha, beta, sizeX, sizeY, heading], [MarkID]]; poses are
 /// Position6D [x, y, z, wx, wy, wz] -> transformFromPosition6D. Numbers may be int or float.
 /// @param key the name used in error messages
-/// @return the image, or a ParseError naming the first problem found:
-/// kMalformedValue (wrong kind or length, alpha or beta outside [-pi/2, pi/2], a mark id or time
+/// @return the image, or a ValueError naming the first problem found:
+/// kMalformedInput (wrong kind or length, alpha or beta outside [-pi/2, pi/2], a mark id or time
 /// that is not a whole number >= 0, or an exception thrown by the value's accessors),
 /// kNonFiniteInput (NaN, Inf), kAngleOutOfRange (sizeX or sizeY outside (0, pi))
 template <typename Scalar, typename Value>
-Result<LandmarkImage<Scalar>, ParseError> parseLandmarkDetected(const Value& value,
+Result<LandmarkImage<Scalar>, ValueError> parseLandmarkDetected(const Value& value,
                                                                 const std::string& key = "LandmarkDetected") {
   static_assert(comap::detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
   try {
     return detail::parseLandmarkDetectedUnguarded<Scalar>(value, key);
   } catch (const std::exception& exception) {
-    return ParseError{Error::kMalformedValue, key + ": the value's accessor threw: " + exception.what()};
+    return ValueError{Error::kMalformedInput, key + ": the value's accessor threw: " + exception.what()};
   } catch (...) {
-    return ParseError{Error::kMalformedValue, key + ": the value's accessor threw"};
+    return ValueError{Error::kMalformedInput, key + ": the value's accessor threw"};
   }
 }
 
@@ -256,7 +256,7 @@ Result<LandmarkImage<Scalar>, ParseError> parseLandmarkDetected(const Value& val
 /// @return the image with has_camera_pose set, or kInvalidTransform / kNonFiniteInput
 /// (transformFromRowMajor) with a message starting "getTransform: "
 template <typename Scalar, typename Container>
-Result<LandmarkImage<Scalar>, ParseError> withCameraTransform(LandmarkImage<Scalar> image,
+Result<LandmarkImage<Scalar>, ValueError> withCameraTransform(LandmarkImage<Scalar> image,
                                                               const Container& row_major_transform) {
   const auto T_robot_camera = transformFromRowMajor<Scalar>(row_major_transform);
   if (!T_robot_camera) {
@@ -264,7 +264,7 @@ Result<LandmarkImage<Scalar>, ParseError> withCameraTransform(LandmarkImage<Scal
     if (row_major_transform.size() != std::size_t(16)) {
       problem = "expected 16 numbers, got " + std::to_string(row_major_transform.size());
     }
-    return ParseError{T_robot_camera.error(), "getTransform: " + problem};
+    return ValueError{T_robot_camera.error(), "getTransform: " + problem};
   }
   image.T_robot_camera = *T_robot_camera;
   image.has_camera_pose = true;

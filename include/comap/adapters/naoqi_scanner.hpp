@@ -51,7 +51,7 @@ template <typename Scalar> struct HeadSweepReport {
   int num_ignored_invalid = 0;  ///< marks SweepRecorder found invalid
   int num_rejected = 0;         ///< values that did not parse, marks that gave no Observation
   int num_outside_sweeps = 0;   ///< values delivered before the first or after the last sweep
-  std::vector<ParseError> errors;  ///< the first max_kept_errors rejections, with their reasons
+  std::vector<ValueError> errors;  ///< the first max_kept_errors rejections, with their reasons
 };
 
 namespace detail {
@@ -66,7 +66,7 @@ template <typename Scalar, typename Motion> struct SweepState {
   SweepRecorder<Scalar> recorder;
   HeadSweepReport<Scalar> report;
 
-  void reject(ParseError error) {
+  void reject(ValueError error) {
     ++report.num_rejected;
     if (report.errors.size() < options.max_kept_errors) report.errors.push_back(std::move(error));
   }
@@ -121,7 +121,7 @@ template <typename Scalar, typename Motion> struct SweepState {
   void rejectUnlocked(const std::string& message) noexcept {
     try {
       std::lock_guard<std::mutex> lock(mutex);
-      reject({Error::kMalformedValue, message});
+      reject({Error::kMalformedInput, message});
     } catch (...) {
     }
   }
