@@ -2,6 +2,7 @@
 /// The study's sensing pipeline on simulated data: sweeps -> Naomark observations -> fused sweeps.
 #pragma once
 
+#include <comap/geometry.hpp>
 #include <comap/naomark.hpp>
 #include <comap/observation.hpp>
 #include <comap/shared_map.hpp>
@@ -14,17 +15,19 @@
 
 namespace comap::sim {
 
-/// @brief What one robot at T_map_robot reports after its sweeps: simulateSweeps(), each detection
-/// through observeNaomark() (with the noise model the simulation used), recorded with the study's
-/// sweep rules and fused (marks seen in every sweep, positions averaged).
+/// @brief What one robot at T_map_robot reports after its sweeps among @p walls: simulateSweeps(),
+/// each detection through observeNaomark() (with the noise model the simulation used), recorded
+/// with the study's sweep rules and fused (marks seen in every sweep, positions averaged).
+/// @return the fused marks, empty when the robot saw none
 template <typename Scalar>
 std::vector<FusedObservation<Scalar>> observeBySweeps(const Pose2<Scalar>& T_map_robot,
                                                       const std::vector<SimulatedMark<Scalar>>& marks,
+                                                      const std::vector<Segment2<Scalar>>& walls,
                                                       const SweepSimulationOptions<Scalar>& options,
                                                       std::mt19937& rng,
                                                       const SweepFusionOptions& fusion = {}) {
   SweepRecorder<Scalar> recorder;
-  for (const auto& sweep : simulateSweeps(T_map_robot, marks, options, rng)) {
+  for (const auto& sweep : simulateSweeps(T_map_robot, marks, walls, options, rng)) {
     recorder.startSweep();
     for (const auto& detection : sweep) {
       const auto observation = observeNaomark(detection, options.mark_diameter, options.noise);
@@ -35,8 +38,18 @@ std::vector<FusedObservation<Scalar>> observeBySweeps(const Pose2<Scalar>& T_map
   return fused ? *fused : std::vector<FusedObservation<Scalar>>{};
 }
 
-/// @brief Run the whole study pipeline on a scenario: every robot sweeps over all marks
-/// (observeBySweeps), the shared map gets the known marks and each robot's fused observations,
+/// @brief observeBySweeps() in an open area (no walls).
+template <typename Scalar>
+std::vector<FusedObservation<Scalar>> observeBySweeps(const Pose2<Scalar>& T_map_robot,
+                                                      const std::vector<SimulatedMark<Scalar>>& marks,
+                                                      const SweepSimulationOptions<Scalar>& options,
+                                                      std::mt19937& rng,
+                                                      const SweepFusionOptions& fusion = {}) {
+  return observeBySweeps(T_map_robot, marks, std::vector<Segment2<Scalar>>{}, options, rng, fusion);
+}
+
+/// @brief Run the whole study pipeline on a scenario: every robot sweeps over all marks among the
+/// scenario's walls (observeBySweeps with allMarks and scenario.walls), the shared map gets the known marks and each robot's fused observations,
 /// and is solved with @p map_options. Robots are added in scenario order.
 /// @return the solved map, or the first error of SharedMap::addKnownLandmark / addRobot (a
 /// duplicate id or robot name, a non-finite position)
@@ -47,10 +60,9 @@ Result<SharedMap<Scalar>> mapScenario(const Scenario<Scalar>& scenario, const Sw
   for (const auto& mark : scenario.known) {
     if (const Status added = map.addKnownLandmark(mark.id, mark.p_map); !added) return added.error();
   }
-  std::vector<SimulatedMark<Scalar>> all_marks = scenario.known;
-  all_marks.insert(all_marks.end(), scenario.unknown.begin(), scenario.unknown.end());
+  const std::vector<SimulatedMark<Scalar>> all_marks = allMarks(scenario);
   for (const auto& robot : scenario.robots) {
-    const auto fused = observeBySweeps(robot.T_map_robot, all_marks, options, rng);
+    const auto fused = observeBySweeps(robot.T_map_robot, all_marks, scenario.walls, options, rng);
     if (const Status added = map.addRobot(robot.name, observationsOf(fused)); !added) return added.error();
   }
   map.solve(map_options);
