@@ -1,5 +1,6 @@
 /// @file
-/// CHECK(test::errorOf(result) == comap::Error::kX): compares a Result's error and prints it.
+/// CHECK(test::errorOf(result) == comap::Error::kX): compares a Result's error (or its ParseError's
+/// error) and prints it.
 /// (doctest 2.4 cannot print `result.error() == Error::kX`: ADL finds comap::toString(Error), which
 /// returns const char*, and doctest then adds two const char* together.)
 #pragma once
@@ -16,9 +17,13 @@ struct ErrorOf {
   Error error = Error::kNonFiniteInput;
 };
 
+/// The Error of an error value: itself, or the `error` member of a richer one (io::ParseError).
+inline Error errorCode(Error error) { return error; }
+template <typename E> auto errorCode(const E& error) -> decltype(Error(error.error)) { return error.error; }
+
 template <typename R> ErrorOf errorOf(const R& result) {
   if (result) return ErrorOf{true, Error::kNonFiniteInput};
-  return ErrorOf{false, result.error()};
+  return ErrorOf{false, errorCode(result.error())};
 }
 
 inline bool operator==(const ErrorOf& outcome, Error expected) {
