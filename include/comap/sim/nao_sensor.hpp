@@ -174,8 +174,9 @@ enum class Visibility {
   kOccluded,             ///< a wall (other than the one it lies on) crosses the line of sight
 };
 
-/// @return a short English description of @p visibility.
-constexpr const char* toString(Visibility visibility) noexcept {
+/// @return a short English description of @p visibility. (Not named toString: doctest would then
+/// stringify Visibility through it by ADL and fail to compile CHECK(a == b).)
+constexpr const char* describe(Visibility visibility) noexcept {
   switch (visibility) {
     case Visibility::kVisible: return "visible";
     case Visibility::kOutsideSweep: return "outside the head sweep";
