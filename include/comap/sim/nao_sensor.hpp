@@ -199,7 +199,7 @@ template <typename Scalar> struct MarkSighting {
   Scalar distance = Scalar(0);  ///< camera centre to mark centre at head_yaw [m]
   Scalar size_px = Scalar(0);   ///< apparent diameter [px]
   Scalar tilt = Scalar(0);      ///< angle between the mark's normal and the line of sight [rad]
-  /// The noise-free detection at head_yaw (filled whenever the mark is in the field of view): feed
+  /// The noise-free detection at head_yaw (always computed; a real one only when kVisible): feed
   /// it to observeNaomark() for the covariance a planner needs.
   MarkDetection<Scalar> detection;
 };
