@@ -2,12 +2,11 @@
 /// The study's map CSV (header Type,ID,X,Y,Orientation): to a stream, a string or a file written whole.
 #pragma once
 
+#include <comap/io/file_output.hpp>
 #include <comap/result.hpp>
 #include <comap/shared_map.hpp>
 
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <locale>
 #include <ostream>
@@ -73,27 +72,11 @@ template <typename Scalar> std::string mapCsvString(const SharedMap<Scalar>& map
   return out.str();
 }
 
-/// @brief Write the map CSV to @p path whole or not at all: into `path.tmp`, then rename over path.
+/// @brief Write the map CSV to @p path whole or not at all (writeFileWhole: `path.tmp`, then rename).
 /// @return kIoError when the temporary file cannot be written or renamed (it is then removed)
 template <typename Scalar>
 Status writeMapCsvFile(const SharedMap<Scalar>& map, const std::string& path, const MapCsvOptions& options = {}) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
-    if (!file) return Error::kIoError;
-    writeMapCsv(map, file, options);
-    file.flush();
-    if (!file) {
-      file.close();
-      std::remove(temporary.c_str());
-      return Error::kIoError;
-    }
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    return Error::kIoError;
-  }
-  return {};
+  return writeFileWhole(path, mapCsvString(map, options));
 }
 
 }  // namespace comap::io
