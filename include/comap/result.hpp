@@ -33,6 +33,7 @@ enum class Error {
   kUnknownRobot,          ///< a robot name the shared map does not hold
   kRobotNotLocalized,     ///< the robot is in the map but has no pose (see its own error)
   kIoError,               ///< a file could not be written or renamed into place
+  kInvalidGrid,           ///< a grid with a non-positive cell size or a value count unlike columns x rows
 };
 
 /// @return a short English description of @p error, naming the problem.
@@ -57,6 +58,7 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kUnknownRobot: return "no robot of that name in the map";
     case Error::kRobotNotLocalized: return "robot is not localized";
     case Error::kIoError: return "file could not be written";
+    case Error::kInvalidGrid: return "grid cell size must be positive and values must number columns x rows";
   }
   return "unknown error";
 }
