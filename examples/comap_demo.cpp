@@ -1,10 +1,12 @@
 // comap-demo: the study's first experiment end to end on simulated Naomark detections.
 // Two NAOs behind a wall sweep their heads three times, localize from the known marks they see,
-// place the unknown marks, and share one map (printed as a table and written to demo.csv).
+// place the unknown marks, and share one map (printed as a table, written to demo.csv and drawn
+// in demo.svg with the true positions).
 // The same detections are solved twice: by the study's pairwise method and by comap's
 // maximum-likelihood solver (the default).
 #include <comap/comap.hpp>
 #include <comap/io/map_csv.hpp>
+#include <comap/io/svg_map.hpp>
 #include <comap/sim/pipeline.hpp>
 #include <comap/sim/scenario.hpp>
 
@@ -136,5 +138,18 @@ int main() {
     return 1;
   }
   std::printf("map (maximum likelihood) written to %s\n", std::filesystem::absolute(path).string().c_str());
+
+  comap::io::MapSvgScene<double> scene;
+  scene.area = {{0.0, 0.0}, {kAreaSide, 0.0}, {kAreaSide, kAreaSide}, {0.0, kAreaSide}};
+  for (const auto& robot : scenario.robots) scene.true_robots.push_back({robot.name, robot.T_map_robot});
+  for (const auto& mark : scenario.unknown) scene.true_unknown.push_back({mark.id, mark.p_map});
+  comap::io::MapSvgOptions svg_options;
+  svg_options.title = "comap demo: " + scenario.name + " (maximum likelihood)";
+  const std::string svg_path = "demo.svg";
+  if (const comap::Status drawn = comap::io::writeMapSvgFile(ml_map, svg_path, scene, svg_options); !drawn) {
+    std::fprintf(stderr, "comap-demo: %s: %s\n", svg_path.c_str(), comap::toString(drawn.error()));
+    return 1;
+  }
+  std::printf("map picture written to %s\n", std::filesystem::absolute(svg_path).string().c_str());
   return complete ? 0 : 1;
 }
