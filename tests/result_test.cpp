@@ -25,6 +25,7 @@ constexpr comap::Error kAllErrors[] = {
     comap::Error::kEmptyInput,        comap::Error::kInvalidWeight,       comap::Error::kAmbiguousMean,
     comap::Error::kUnknownRobot,      comap::Error::kRobotNotLocalized,   comap::Error::kIoError,
     comap::Error::kMalformedInput,
+    comap::Error::kInvalidGrid,
 };
 
 /// An error type other than comap::Error, as a parser's.
