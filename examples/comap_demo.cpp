@@ -140,7 +140,8 @@ int main() {
   std::printf("map (maximum likelihood) written to %s\n", std::filesystem::absolute(path).string().c_str());
 
   comap::io::MapSvgScene<double> scene;
-  scene.area = {{0.0, 0.0}, {kAreaSide, 0.0}, {kAreaSide, kAreaSide}, {0.0, kAreaSide}};
+  scene.walls = scenario.walls;
+  scene.area = scenario.area;
   for (const auto& robot : scenario.robots) scene.true_robots.push_back({robot.name, robot.T_map_robot});
   for (const auto& mark : scenario.unknown) scene.true_unknown.push_back({mark.id, mark.p_map});
   comap::io::MapSvgOptions svg_options;

@@ -244,26 +244,4 @@ inline std::string quoteCsvField(const std::string& text) {
   return quoted + '"';
 }
 
-/// @brief Write @p text to @p path whole or not at all: into `path.tmp`, then rename over path.
-/// @return kIoError when the temporary file cannot be written or renamed (it is then removed)
-inline Status writeTextFileWhole(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
-    if (!file) return Error::kIoError;
-    file << text;
-    file.flush();
-    if (!file) {
-      file.close();
-      std::remove(temporary.c_str());
-      return Error::kIoError;
-    }
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    return Error::kIoError;
-  }
-  return {};
-}
-
 }  // namespace comap::io

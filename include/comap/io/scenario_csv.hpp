@@ -6,6 +6,7 @@
 #include <comap/angles.hpp>
 #include <comap/geometry.hpp>
 #include <comap/io/csv.hpp>
+#include <comap/io/file_output.hpp>
 #include <comap/result.hpp>
 #include <comap/sim/scenario.hpp>
 
@@ -155,10 +156,10 @@ template <typename Scalar> std::string scenarioCsvString(const sim::Scenario<Sca
   return out.str();
 }
 
-/// @brief writeScenarioCsv() to @p path whole or not at all (writeTextFileWhole).
+/// @brief writeScenarioCsv() to @p path whole or not at all (writeFileWhole).
 /// @return kIoError when the file cannot be written or renamed into place
 template <typename Scalar> Status writeScenarioCsvFile(const sim::Scenario<Scalar>& scenario, const std::string& path) {
-  return writeTextFileWhole(path, scenarioCsvString(scenario));
+  return writeFileWhole(path, scenarioCsvString(scenario));
 }
 
 }  // namespace comap::io
