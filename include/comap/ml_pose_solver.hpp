@@ -38,7 +38,8 @@ template <typename Scalar>
 ResidualTerms<Scalar> residualTerms(const Correspondence<Scalar>& c, const Matrix2<Scalar>& rotation,
                                     const Vector2<Scalar>& translation) {
   ResidualTerms<Scalar> terms;
-  const Matrix2<Scalar> rotation_t = rotation.transpose();
+  Matrix2<Scalar> rotation_t;  // element-wise: GCC 12 at -O1 and above flags a copied transpose as maybe-uninitialized
+  rotation_t << rotation(0, 0), rotation(1, 0), rotation(0, 1), rotation(1, 1);
   const Vector2<Scalar> predicted = rotation_t * (c.p_map - translation);
   terms.residual = predicted - c.p_robot;
   terms.jacobian.template leftCols<2>() = -rotation_t;
@@ -64,7 +65,8 @@ Result<PoseEstimate<Scalar>> refineValidated(const std::vector<Correspondence<Sc
   const auto evaluateAt = [&](const Pose2<Scalar>& pose) {
     Evaluation result;
     const Matrix2<Scalar> rotation = pose.rotation();
-    const Matrix2<Scalar> rotation_t = rotation.transpose();
+    Matrix2<Scalar> rotation_t;  // element-wise: GCC 12 at -O1 and above flags a copied transpose as maybe-uninitialized
+  rotation_t << rotation(0, 0), rotation(1, 0), rotation(0, 1), rotation(1, 1);
     const Vector2<Scalar> translation = pose.translation();
     Matrix2<Scalar> sum_w = Matrix2<Scalar>::Zero();
     Vector2<Scalar> sum_wq = Vector2<Scalar>::Zero();
