@@ -1,0 +1,87 @@
+/// @file
+/// Known-landmark files: `id,x,y` rows (map frame, metres) under a header, read into KnownLandmarks.
+#pragma once
+
+#include <comap/io/csv.hpp>
+#include <comap/io/csv_columns.hpp>
+#include <comap/known_landmarks.hpp>
+#include <comap/result.hpp>
+
+#include <fstream>
+#include <istream>
+#include <limits>
+#include <map>
+#include <string>
+
+namespace comap::io {
+
+namespace detail {
+/// Field @p index of @p row as a landmark id: an integer in [1, max LandmarkId].
+/// @return kMalformedInput (not an integer) or kInvalidId (<= 0) at the field
+inline Result<LandmarkId, ParseError> parseLandmarkIdField(const CsvRow& row, std::size_t index) {
+  const auto id = parseIntegerField(row, index, "id");
+  if (!id) return id.error();
+  if (*id <= 0 || *id > static_cast<long long>(std::numeric_limits<LandmarkId>::max())) {
+    return fieldError(row, index, Error::kInvalidId, "landmark id must be a positive integer, got " + row[index]);
+  }
+  return static_cast<LandmarkId>(*id);
+}
+}  // namespace detail
+
+/// @brief Parse known landmarks: a header naming the columns `id`, `x`, `y` (any order, any ASCII
+/// case, all three required, no others), then one landmark per line: id an integer > 0, x and y
+/// its map position [m], parsed strictly (csv.hpp: `#` comment lines and blank lines skipped,
+/// fields trimmed, quotes allowed). Landmarks keep the file's order; they are surveyed (zero
+/// covariance).
+/// @param name the file name in errors
+/// @return the landmarks, or a ParseError at the offending field: kEmptyInput (no header),
+/// kMalformedInput (unknown or repeated column, missing column, wrong field count, non-numeric
+/// field), kNonFiniteInput (inf, nan), kInvalidId (id <= 0), kDuplicateId (an id used twice; the
+/// message names the line of its first use)
+template <typename Scalar>
+Result<KnownLandmarks<Scalar>, ParseError> readKnownLandmarksCsv(std::istream& in, const std::string& name) {
+  static_assert(comap::detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
+  auto table = readCsv(in, name);
+  if (!table) return table.error();
+  const auto columns = findCsvColumns(table->header, {"id", "x", "y"});
+  if (!columns) return columns.error();
+  for (const char* required : {"id", "x", "y"}) {
+    if (auto present = requireCsvColumn(*columns, table->header, required, "known landmarks need id, x, y"); !present) {
+      return present.error();
+    }
+  }
+  KnownLandmarks<Scalar> landmarks;
+  std::map<LandmarkId, int> first_line;
+  for (const CsvRow& row : table->rows) {
+    if (auto count = expectFieldCount(row, columns->header_size, "a known landmark row"); !count) return count.error();
+    const auto id = detail::parseLandmarkIdField(row, (*columns)["id"]);
+    if (!id) return id.error();
+    const auto x = parseNumberField<Scalar>(row, (*columns)["x"], "x");
+    if (!x) return x.error();
+    const auto y = parseNumberField<Scalar>(row, (*columns)["y"], "y");
+    if (!y) return y.error();
+    if (const auto earlier = first_line.find(*id); earlier != first_line.end()) {
+      return fieldError(row, (*columns)["id"], Error::kDuplicateId,
+                        "landmark id " + std::to_string(*id) + " is used twice (first on line " +
+                            std::to_string(earlier->second) + ")");
+    }
+    first_line.emplace(*id, row.line);
+    if (const Status added = landmarks.add(*id, Vector2<Scalar>(*x, *y)); !added) {
+      return fieldError(row, (*columns)["id"], added.error(), toString(added.error()));
+    }
+  }
+  return landmarks;
+}
+
+/// @brief readKnownLandmarksCsv() of the file at @p path (errors name it as given).
+/// @return kIoError when it cannot be opened or read, else as readKnownLandmarksCsv()
+template <typename Scalar>
+Result<KnownLandmarks<Scalar>, ParseError> readKnownLandmarksCsvFile(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return ParseError{Error::kIoError, path, 0, 0, "cannot open file for reading"};
+  auto landmarks = readKnownLandmarksCsv<Scalar>(file, path);
+  if (file.bad()) return ParseError{Error::kIoError, path, 0, 0, "read error"};
+  return landmarks;
+}
+
+}  // namespace comap::io

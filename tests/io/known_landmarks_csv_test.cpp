@@ -1,0 +1,130 @@
+#include <comap/io/known_landmarks_csv.hpp>
+
+#include "support/error_checks.hpp"
+
+#include <doctest/doctest.h>
+
+#include <sstream>
+#include <string>
+
+namespace test = comap::test;
+
+namespace {
+
+template <typename Scalar>
+comap::Result<comap::KnownLandmarks<Scalar>, comap::io::ParseError> parse(const std::string& text) {
+  std::istringstream in(text);
+  return comap::io::readKnownLandmarksCsv<Scalar>(in, "known.csv");
+}
+
+/// The failure's "file:line:column: message", or "" when it parsed.
+template <typename R> std::string message(const R& result) { return result ? std::string() : comap::io::toString(result.error()); }
+
+}  // namespace
+
+TEST_SUITE("io/known_landmarks_csv") {
+TEST_CASE_TEMPLATE("known landmarks are read in file order with exact values", Scalar, float, double) {
+  const auto landmarks = parse<Scalar>("# surveyed marks\nid,x,y\n68,1.11,2.40\n\n119, 1.60 ,1.89\n85,+0.75,-2.15\n");
+  REQUIRE(landmarks);
+  REQUIRE(landmarks->size() == 3);
+  const auto& all = landmarks->all();
+  CHECK(all[0].id == 68);
+  CHECK(all[0].p_map.x() == Scalar(1.11));
+  CHECK(all[0].p_map.y() == Scalar(2.40));
+  CHECK(all[1].id == 119);
+  CHECK(all[1].p_map.x() == Scalar(1.60));
+  CHECK(all[2].id == 85);
+  CHECK(all[2].p_map.y() == Scalar(-2.15));
+  CHECK(all[2].covariance.isZero(Scalar(0)));
+  REQUIRE(landmarks->find(119) != nullptr);
+  CHECK(landmarks->find(119)->p_map.y() == Scalar(1.89));
+}
+
+TEST_CASE_TEMPLATE("known landmark columns may come in any order and any case", Scalar, float, double) {
+  const auto landmarks = parse<Scalar>("Y,ID,X\r\n2.5,7,1.25\r\n");
+  REQUIRE(landmarks);
+  REQUIRE(landmarks->size() == 1);
+  CHECK(landmarks->all()[0].id == 7);
+  CHECK(landmarks->all()[0].p_map.x() == Scalar(1.25));
+  CHECK(landmarks->all()[0].p_map.y() == Scalar(2.5));
+}
+
+TEST_CASE_TEMPLATE("a header without rows gives no known landmarks", Scalar, float, double) {
+  const auto landmarks = parse<Scalar>("id,x,y\n# nothing yet\n");
+  REQUIRE(landmarks);
+  CHECK(landmarks->empty());
+}
+
+TEST_CASE_TEMPLATE("bad known landmark files name file line and column", Scalar, float, double) {
+  SUBCASE("missing file") {
+    const auto r = comap::io::readKnownLandmarksCsvFile<Scalar>("no/such/known.csv");
+    CHECK(test::errorOf(r) == comap::Error::kIoError);
+    CHECK(message(r) == "no/such/known.csv: cannot open file for reading");
+  }
+  SUBCASE("empty file") {
+    const auto r = parse<Scalar>("# only a comment\n");
+    CHECK(test::errorOf(r) == comap::Error::kEmptyInput);
+    CHECK(message(r) == "known.csv: no header line");
+  }
+  SUBCASE("unknown column") {
+    const auto r = parse<Scalar>("# c\nid,x,y,z\n1,2,3,4\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) == "known.csv:2:8: unknown column 'z' (known columns: id, x, y)");
+  }
+  SUBCASE("column given twice") {
+    const auto r = parse<Scalar>("id,x, X,y\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) == "known.csv:1:7: column 'X' appears twice");
+  }
+  SUBCASE("missing column") {
+    const auto r = parse<Scalar>("id,x\n1,2\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) == "known.csv:1:1: missing column 'y' (known landmarks need id, x, y)");
+  }
+  SUBCASE("too few fields") {
+    const auto r = parse<Scalar>("id,x,y\n68,1.0\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) == "known.csv:2:1: a known landmark row needs 3 fields, found 2");
+  }
+  SUBCASE("too many fields") {
+    const auto r = parse<Scalar>("id,x,y\n68,1.0,2.0,3.0\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) == "known.csv:2:12: a known landmark row needs 3 fields, found 4");
+  }
+  SUBCASE("non-numeric field") {
+    const auto r = parse<Scalar>("id,x,y\n68,1.11,two\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) == "known.csv:2:9: y is not a number: 'two'");
+  }
+  SUBCASE("id that is not an integer") {
+    const auto r = parse<Scalar>("id,x,y\n6.8,1,2\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) == "known.csv:2:1: id is not an integer: '6.8'");
+  }
+  SUBCASE("non-finite field") {
+    const auto r = parse<Scalar>("id,x,y\n68,inf,2\n");
+    CHECK(test::errorOf(r) == comap::Error::kNonFiniteInput);
+    CHECK(message(r) == "known.csv:2:4: x is not finite: 'inf'");
+  }
+  SUBCASE("id zero") {
+    const auto r = parse<Scalar>("id,x,y\n0,1,2\n");
+    CHECK(test::errorOf(r) == comap::Error::kInvalidId);
+    CHECK(message(r) == "known.csv:2:1: landmark id must be a positive integer, got 0");
+  }
+  SUBCASE("negative id") {
+    const auto r = parse<Scalar>("x,y,id\n1,2, -3\n");
+    CHECK(test::errorOf(r) == comap::Error::kInvalidId);
+    CHECK(message(r) == "known.csv:2:6: landmark id must be a positive integer, got -3");
+  }
+  SUBCASE("duplicate id") {
+    const auto r = parse<Scalar>("id,x,y\n68,1,2\n# again\n119,1,1\n68,3,4\n");
+    CHECK(test::errorOf(r) == comap::Error::kDuplicateId);
+    CHECK(message(r) == "known.csv:5:1: landmark id 68 is used twice (first on line 2)");
+  }
+  SUBCASE("unterminated quote") {
+    const auto r = parse<Scalar>("id,x,y\n68,\"1,2\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) == "known.csv:2:4: unterminated quoted field");
+  }
+}
+}
