@@ -136,6 +136,33 @@ TEST_CASE_TEMPLATE("mapCsvString honours the precision option and leaves out unl
         "KnownLandmark,3,-2.0000,0.1250,-\n");
 }
 
+TEST_CASE_TEMPLATE("with_std adds the standard deviations of a hand-worked map", Scalar, float, double) {
+  // Robot at the origin, heading 0, sees known marks (1, 0) and (-1, 0) with sigma s = 0.1: the
+  // Fisher information is diag(2, 2, 2) / s^2, so x, y and heading each have std s / sqrt(2) = 0.0707.
+  // Unknown mark 9 at (0, 1): covariance s^2 I + J cov_pose J^T, J = [I | (-1, 0)], = s^2 diag(2, 1.5),
+  // stds 0.1414 and 0.1225.
+  comap::SharedMap<Scalar> map;
+  REQUIRE(map.addKnownLandmark(1, point<Scalar>(1, 0)));
+  REQUIRE(map.addKnownLandmark(2, point<Scalar>(-1, 0)));
+  const Scalar sigma = Scalar(0.1);
+  REQUIRE(map.addRobot("solo", {comap::Observation<Scalar>::fromPoint(1, point<Scalar>(1, 0), sigma),
+                                comap::Observation<Scalar>::fromPoint(2, point<Scalar>(-1, 0), sigma),
+                                comap::Observation<Scalar>::fromPoint(9, point<Scalar>(0, 1), sigma)}));
+  REQUIRE(map.addRobot("blind", {}));
+  map.solve();
+  comap::io::MapCsvOptions options;
+  options.with_std = true;
+  options.precision = 4;
+  CHECK(comap::io::mapCsvString(map, options) ==
+        "Type,ID,X,Y,Orientation,SigmaX,SigmaY,SigmaOrientation\n"
+        "Robot,solo,0.0000,0.0000,0.0000,0.0707,0.0707,0.0707\n"
+        "KnownLandmark,1,1.0000,0.0000,-,0.0000,0.0000,-\n"
+        "KnownLandmark,2,-1.0000,0.0000,-,0.0000,0.0000,-\n"
+        "UnknownLandmark,9,0.0000,1.0000,-,0.1414,0.1225,-\n");
+  options.with_std = false;
+  CHECK(comap::io::mapCsvString(map, options).rfind("Type,ID,X,Y,Orientation\nRobot,solo,", 0) == 0);
+}
+
 TEST_CASE_TEMPLATE("writeMapCsvFile writes the file whole and leaves no temporary behind", Scalar, float, double) {
   const TemporaryFolder folder;
   const comap::SharedMap<Scalar> map = smallMap<Scalar>();
