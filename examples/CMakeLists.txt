@@ -19,6 +19,70 @@ add_executable(comap-usage usage.cpp)
 target_link_libraries(comap-usage PRIVATE comap::comap comap_warnings)
 add_test(NAME comap_usage_run COMMAND comap-usage)
 
+add_executable(comap-map comap_map.cpp)
+target_link_libraries(comap-map PRIVATE comap::comap comap_warnings)
+
+# comap_map_test(<name> EXIT <code> ARGS <argument>... [STDOUT <file>] [STDOUT_HAS <text>...]
+#                [STDERR_HAS <text>...] [FILE <name> [FILE_SAME <file>] [FILE_HAS <text>...]]
+#                [NO_FILES <name>...] [STDOUT_EMPTY] [STDERR_EMPTY]): run comap-map on the fixtures in
+# data/tests and check what it did (comap_map_test.cmake, through cmake -P).
+function(comap_map_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 check "STDOUT_EMPTY;STDERR_EMPTY" "EXIT;STDOUT;FILE;FILE_SAME"
+                        "ARGS;STDOUT_HAS;STDERR_HAS;FILE_HAS;NO_FILES")
+  set(definitions "-DPROGRAM=$<TARGET_FILE:comap-map>" "-DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data/tests"
+                  "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/comap_map_tests/${name}" "-DEXIT=${check_EXIT}")
+  foreach(list ARGS STDOUT_HAS STDERR_HAS FILE_HAS NO_FILES)
+    if(DEFINED check_${list})
+      list(JOIN check_${list} "|" joined)
+      list(APPEND definitions "-D${list}=${joined}")
+    endif()
+  endforeach()
+  foreach(single STDOUT FILE FILE_SAME)
+    if(DEFINED check_${single})
+      list(APPEND definitions "-D${single}=${check_${single}}")
+    endif()
+  endforeach()
+  foreach(flag STDOUT_EMPTY STDERR_EMPTY)
+    if(check_${flag})
+      list(APPEND definitions "-D${flag}=ON")
+    endif()
+  endforeach()
+  add_test(NAME comap_map_${name}
+           COMMAND "${CMAKE_COMMAND}" ${definitions} -P "${CMAKE_CURRENT_SOURCE_DIR}/comap_map_test.cmake")
+endfunction()
+
+set(two_robots --known known.csv --robot bluenao=blue.csv --robot orangenao=orange.csv)
+comap_map_test(two_robots_ml EXIT 0 ARGS ${two_robots} --solver ml STDOUT expected_map.csv STDERR_EMPTY)
+comap_map_test(with_std EXIT 0 ARGS ${two_robots} --with-std STDOUT expected_map_with_std.csv)
+comap_map_test(out_file EXIT 0 ARGS ${two_robots} --out map.csv STDOUT_EMPTY
+               FILE map.csv FILE_SAME expected_map.csv NO_FILES map.csv.tmp)
+comap_map_test(svg_file EXIT 0 ARGS ${two_robots} --svg map.svg STDOUT expected_map.csv
+               FILE map.svg FILE_HAS "<svg" "bluenao" "orangenao" "</svg>" NO_FILES map.svg.tmp)
+comap_map_test(every_solver_maps_noise_free_data EXIT 0 ARGS ${two_robots} --solver=robust STDOUT expected_map.csv)
+comap_map_test(robot_sees_one_known_landmark EXIT 1
+               ARGS --known known.csv --robot bluenao=blue.csv --robot greynao=grey.csv --out map.csv
+               FILE map.csv FILE_SAME expected_map_without_grey.csv
+               STDERR_HAS "comap-map: robot 'greynao' (grey.csv) not localized: fewer than 2 known landmarks seen (it sees 1: 68)")
+comap_map_test(missing_file EXIT 2 ARGS --known known.csv --robot bluenao=no_such.csv --out map.csv
+               STDERR_HAS "no_such.csv: cannot open file for reading" STDOUT_EMPTY NO_FILES map.csv map.csv.tmp)
+comap_map_test(unknown_column EXIT 2 ARGS --known known.csv --robot bluenao=bad_column.csv
+               STDERR_HAS "bad_column.csv:1:8: unknown column 'z'" STDOUT_EMPTY)
+comap_map_test(non_numeric_field EXIT 2 ARGS --known known.csv --robot bluenao=bad_number.csv --out map.csv
+               STDERR_HAS "bad_number.csv:3:9: y is not a number: 'zero'" STDOUT_EMPTY NO_FILES map.csv)
+comap_map_test(duplicate_observed_id EXIT 2 ARGS --known known.csv --robot bluenao=duplicate_id.csv
+               STDERR_HAS "duplicate_id.csv:4:1: landmark id 68 is observed twice (first on line 2)" STDOUT_EMPTY)
+comap_map_test(duplicate_known_id EXIT 2 ARGS --known known_duplicate.csv --robot bluenao=blue.csv
+               STDERR_HAS "known_duplicate.csv:4:1: landmark id 119 is used twice (first on line 3)" STDOUT_EMPTY)
+comap_map_test(duplicate_robot_name EXIT 2 ARGS --known known.csv --robot nao=blue.csv --robot nao=orange.csv
+               STDERR_HAS "robot name 'nao' given twice" STDOUT_EMPTY)
+comap_map_test(bad_option EXIT 2 ARGS ${two_robots} --frobnicate
+               STDERR_HAS "comap-map: unknown option '--frobnicate'" "Try 'comap-map --help'." STDOUT_EMPTY)
+comap_map_test(bad_solver EXIT 2 ARGS ${two_robots} --solver best
+               STDERR_HAS "unknown solver 'best' (expected ml, closed, pairwise or robust)" STDOUT_EMPTY)
+comap_map_test(missing_known EXIT 2 ARGS --robot bluenao=blue.csv STDERR_HAS "missing '--known FILE'" STDOUT_EMPTY)
+comap_map_test(help EXIT 0 ARGS --help STDOUT_HAS "Usage: comap-map --known FILE --robot NAME=FILE"
+               "Exit status:" "sigma_range" STDERR_EMPTY)
+
 # The NAOqi example needs the SDK; examples/naoqi stops with a clear error when it is missing.
 if(COMAP_WITH_NAOQI)
   add_subdirectory(naoqi)

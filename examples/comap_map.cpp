@@ -1,0 +1,270 @@
+// comap-map: map real robots' observations without writing C++. Reads the known landmarks and one
+// observation file per robot, localizes every robot, places and fuses the unknown landmarks, and
+// writes the study's map CSV (stdout or --out) and, on request, an SVG picture of the map.
+#include <comap/io/csv.hpp>
+#include <comap/io/known_landmarks_csv.hpp>
+#include <comap/io/map_csv.hpp>
+#include <comap/io/observations_csv.hpp>
+#include <comap/io/svg_map.hpp>
+#include <comap/shared_map.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr int kExitMapComplete = 0;
+constexpr int kExitRobotNotLocalized = 1;
+constexpr int kExitBadInput = 2;
+constexpr int kExitCannotWrite = 3;
+
+const char* const kHelp = R"(Usage: comap-map --known FILE --robot NAME=FILE [--robot NAME=FILE ...]
+                 [--solver ml|closed|pairwise|robust] [--out FILE] [--svg FILE] [--with-std]
+                 [--precision N]
+
+Localize each robot from the known landmarks it observed, place the unknown landmarks it
+observed in the map, fuse the robots' placements, and print the shared map as CSV.
+
+Options:
+  --known FILE          known landmarks, map frame (required)
+  --robot NAME=FILE     one robot's observations, robot frame (at least one; NAME unique)
+  --solver NAME         pose solver: ml (default) maximum likelihood with full covariances;
+                        closed  closed form, isotropic noise; pairwise  the study's pair
+                        averaging; robust  ml on the consensus set, misread ids rejected
+  --out FILE            write the map CSV to FILE instead of standard output
+  --svg FILE            also draw the map as SVG (landmarks, robots, 95 % ellipses)
+  --with-std            add the columns SigmaX, SigmaY [m] and SigmaOrientation [rad]
+  --precision N         digits after the decimal point in the CSV, 0 to 9 (default 3)
+  -h, --help            print this help and exit
+
+Input files are CSV: a header line naming the columns (any order, any case), one row per
+line, '#' comment lines and blank lines ignored, fields may be quoted. Metres and radians.
+  known landmarks   id,x,y            id an integer > 0, each id once; x, y in the map frame
+  observations      id,x,y            the landmark in the robot frame (x forward, y left),
+                                      the study's per-robot export; optional columns
+                                      sigma_x,sigma_y [m] (default 0.05 m each)
+               or   id,range,bearing  range [m] > 0, bearing [rad] counter-clockwise from x;
+                                      optional columns sigma_range [m] (default 0.05 m),
+                                      sigma_bearing [rad] (default 0.02 rad)
+  An id appears at most once per observation file (fuse repeated sightings first).
+  Ids in the known-landmark file localize the robot; all other ids are unknown landmarks.
+
+Output: the study's map CSV, header Type,ID,X,Y,Orientation (with --with-std also
+SigmaX,SigmaY,SigmaOrientation), 3 decimals unless --precision: Robot,NAME,x,y,heading for each localized
+robot, KnownLandmark,id,x,y,- and UnknownLandmark,id,x,y,- (by id, fused over robots).
+--out and --svg files are written whole (a temporary file, then renamed) or not at all.
+
+Messages go to standard error: bad input as FILE:LINE:COLUMN: message; a robot that sees
+fewer than 2 known landmarks (or cannot be localized for another reason) gets one line
+saying why; the rest of the map is still written, without that robot and what only it saw.
+
+Exit status:
+  0  map written, every robot localized
+  1  map written, but at least one robot could not be localized (see standard error)
+  2  bad command line or bad input file; nothing written
+  3  an output file could not be written
+)";
+
+struct RobotArgument {
+  std::string name;
+  std::string file;
+};
+
+struct Arguments {
+  std::string known_file;
+  std::vector<RobotArgument> robots;
+  comap::PoseSolver solver = comap::PoseSolver::kMaximumLikelihood;
+  std::string out_file;
+  std::string svg_file;
+  bool with_std = false;
+  int precision = 3;
+  bool help = false;
+};
+
+void complain(const std::string& message) { std::fprintf(stderr, "comap-map: %s\n", message.c_str()); }
+
+/// Parse the command line; on error print why and return false.
+bool parseArguments(int argc, char** argv, Arguments& arguments) {
+  const auto usageError = [](const std::string& message) {
+    complain(message);
+    std::fprintf(stderr, "Try 'comap-map --help'.\n");
+    return false;
+  };
+  for (int i = 1; i < argc; ++i) {
+    std::string option = argv[i];
+    std::string value;
+    bool has_value = false;
+    if (option.rfind("--", 0) == 0) {
+      if (const std::size_t equals = option.find('='); equals != std::string::npos) {
+        value = option.substr(equals + 1);
+        option = option.substr(0, equals);
+        has_value = true;
+      }
+    }
+    if (option == "-h" || option == "--help") {
+      arguments.help = true;
+      continue;
+    }
+    if (option == "--with-std") {
+      if (has_value) return usageError("option '--with-std' takes no value");
+      arguments.with_std = true;
+      continue;
+    }
+    if (option != "--known" && option != "--robot" && option != "--solver" && option != "--out" && option != "--svg" &&
+        option != "--precision") {
+      return usageError("unknown option '" + option + "'");
+    }
+    if (!has_value) {
+      if (i + 1 >= argc) return usageError("option '" + option + "' needs a value");
+      value = argv[++i];
+    }
+    if (value.empty()) return usageError("option '" + option + "' needs a non-empty value");
+    if (option == "--known") {
+      if (!arguments.known_file.empty()) return usageError("option '--known' given twice");
+      arguments.known_file = value;
+    } else if (option == "--robot") {
+      const std::size_t equals = value.find('=');
+      if (equals == std::string::npos || equals == 0 || equals + 1 == value.size()) {
+        return usageError("'--robot " + value + "': expected NAME=FILE");
+      }
+      RobotArgument robot{value.substr(0, equals), value.substr(equals + 1)};
+      const bool taken = std::any_of(arguments.robots.begin(), arguments.robots.end(),
+                                     [&](const RobotArgument& other) { return other.name == robot.name; });
+      if (taken) return usageError("robot name '" + robot.name + "' given twice");
+      arguments.robots.push_back(robot);
+    } else if (option == "--solver") {
+      bool known = false;
+      for (const auto solver : {comap::PoseSolver::kMaximumLikelihood, comap::PoseSolver::kClosedForm,
+                                comap::PoseSolver::kStudyPairwise, comap::PoseSolver::kRobust}) {
+        if (value == comap::toString(solver)) {
+          arguments.solver = solver;
+          known = true;
+        }
+      }
+      if (!known) return usageError("unknown solver '" + value + "' (expected ml, closed, pairwise or robust)");
+    } else if (option == "--precision") {
+      if (value.size() != 1 || value[0] < '0' || value[0] > '9') {
+        return usageError("'--precision " + value + "': expected a digit from 0 to 9");
+      }
+      arguments.precision = value[0] - '0';
+    } else if (option == "--out") {
+      arguments.out_file = value;
+    } else {
+      arguments.svg_file = value;
+    }
+  }
+  if (arguments.help) return true;
+  if (arguments.known_file.empty()) return usageError("missing '--known FILE'");
+  if (arguments.robots.empty()) return usageError("missing '--robot NAME=FILE'");
+  if (!arguments.out_file.empty() && arguments.out_file == arguments.svg_file) {
+    return usageError("'--out' and '--svg' name the same file");
+  }
+  return true;
+}
+
+std::string joinIds(const std::vector<comap::LandmarkId>& ids) {
+  std::string text;
+  for (std::size_t k = 0; k < ids.size(); ++k) text += (k == 0 ? "" : ", ") + std::to_string(ids[k]);
+  return text;
+}
+
+/// One line per robot the map could not localize, and notes on rejected landmarks and conflicts.
+/// @return true when every robot was localized
+bool reportRobots(const comap::SharedMap<double>& map, const std::vector<RobotArgument>& robots) {
+  bool all_localized = true;
+  for (std::size_t r = 0; r < robots.size(); ++r) {
+    const comap::RobotEntry<double>& robot = map.robots()[r];
+    std::vector<comap::LandmarkId> known_seen;
+    for (const auto& observation : robot.observations) {
+      if (map.knownLandmarks().contains(observation.id)) known_seen.push_back(observation.id);
+    }
+    const std::string who = "robot '" + robot.name + "' (" + robots[r].file + ")";
+    if (!robot.estimate) {
+      all_localized = false;
+      const std::string seen = known_seen.empty() ? "it sees no known landmark"
+                                                  : "it sees " + std::to_string(known_seen.size()) + ": " + joinIds(known_seen);
+      const std::size_t others = robot.observations.size() - known_seen.size();
+      complain(who + " not localized: " + comap::toString(robot.estimate.error()) + " (" + seen + "); left out of the map" +
+               (others > 0 ? " with its " + std::to_string(others) + " other observation(s)" : ""));
+    } else if (!robot.estimate->rejected.empty()) {
+      complain("note: " + who + " localized without known landmark(s) " + joinIds(robot.estimate->rejected) +
+               " (inconsistent with the others: misread id?)");
+    }
+  }
+  for (const auto& landmark : map.unknownLandmarks()) {
+    if (!landmark.conflict) continue;
+    std::string names;
+    for (std::size_t k = 0; k < landmark.robots.size(); ++k) names += (k == 0 ? "" : ", ") + landmark.robots[k];
+    char distance[32];
+    std::snprintf(distance, sizeof(distance), "%.1f", static_cast<double>(landmark.max_mahalanobis_squared));
+    complain("warning: unknown landmark " + std::to_string(landmark.id) + ": the placements by " + names +
+             " disagree (squared Mahalanobis distance " + distance +
+             "); the map keeps the most certain one (two marks with one id, or a misread?)");
+  }
+  return all_localized;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Arguments arguments;
+  if (!parseArguments(argc, argv, arguments)) return kExitBadInput;
+  if (arguments.help) {
+    std::fputs(kHelp, stdout);
+    return kExitMapComplete;
+  }
+
+  comap::SharedMap<double> map;
+  const auto known = comap::io::readKnownLandmarksCsvFile<double>(arguments.known_file);
+  if (!known) {
+    std::fprintf(stderr, "%s\n", comap::io::toString(known.error()).c_str());
+    return kExitBadInput;
+  }
+  for (const auto& landmark : known->all()) {
+    if (const comap::Status added = map.addKnownLandmark(landmark.id, landmark.p_map, landmark.covariance); !added) {
+      complain(arguments.known_file + ": landmark " + std::to_string(landmark.id) + ": " + comap::toString(added.error()));
+      return kExitBadInput;
+    }
+  }
+  for (const auto& robot : arguments.robots) {
+    const auto observations = comap::io::readObservationsCsvFile<double>(robot.file);
+    if (!observations) {
+      std::fprintf(stderr, "%s\n", comap::io::toString(observations.error()).c_str());
+      return kExitBadInput;
+    }
+    if (const comap::Status added = map.addRobot(robot.name, *observations); !added) {
+      complain(robot.file + ": robot '" + robot.name + "': " + comap::toString(added.error()));
+      return kExitBadInput;
+    }
+  }
+
+  comap::SharedMapOptions<double> options;
+  options.solver = arguments.solver;
+  map.solve(options);
+  const bool all_localized = reportRobots(map, arguments.robots);
+
+  comap::io::MapCsvOptions csv_options;
+  csv_options.with_std = arguments.with_std;
+  csv_options.precision = arguments.precision;
+  const std::string csv = comap::io::mapCsvString(map, csv_options);
+  if (arguments.out_file.empty()) {
+    if (std::fwrite(csv.data(), 1, csv.size(), stdout) != csv.size() || std::fflush(stdout) != 0) {
+      complain("cannot write the map to standard output");
+      return kExitCannotWrite;
+    }
+  } else if (const comap::Status written = comap::io::writeFileWhole(arguments.out_file, csv); !written) {
+    complain(arguments.out_file + ": cannot write the map CSV (nothing written)");
+    return kExitCannotWrite;
+  }
+  if (!arguments.svg_file.empty()) {
+    comap::io::MapSvgOptions svg_options;
+    svg_options.title = std::string("comap-map: ") + comap::toString(arguments.solver) + " solver";
+    if (const comap::Status written = comap::io::writeMapSvgFile(map, arguments.svg_file, {}, svg_options); !written) {
+      complain(arguments.svg_file + ": cannot write the map SVG: " + comap::toString(written.error()) + " (nothing written)");
+      return kExitCannotWrite;
+    }
+  }
+  return all_localized ? kExitMapComplete : kExitRobotNotLocalized;
+}
