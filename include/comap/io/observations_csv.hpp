@@ -10,7 +10,6 @@
 
 #include <algorithm>
 #include <fstream>
-#include <initializer_list>
 #include <istream>
 #include <map>
 #include <string>
@@ -94,8 +93,9 @@ Result<std::vector<Observation<Scalar>>, ParseError> readObservationsCsv(std::is
   const std::string pair = std::string(first) + ", " + second;
   if (auto a = requireCsvColumn(columns, header, first, "it goes with " + pair); !a) return a.error();
   if (auto b = requireCsvColumn(columns, header, second, "it goes with " + pair); !b) return b.error();
-  for (const char* other : cartesian ? std::initializer_list<const char*>{"sigma_range", "sigma_bearing"}
-                                     : std::initializer_list<const char*>{"sigma_x", "sigma_y"}) {
+  const char* const polar_sigmas[2] = {"sigma_range", "sigma_bearing"};
+  const char* const cartesian_sigmas[2] = {"sigma_x", "sigma_y"};
+  for (const char* other : cartesian ? polar_sigmas : cartesian_sigmas) {
     if (columns.has(other)) {
       return fieldError(header, columns[other], Error::kMalformedInput,
                         "column '" + header[columns[other]] + "' does not go with " + pair +
