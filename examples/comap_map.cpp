@@ -38,6 +38,7 @@ Options:
   --with-std            add the columns SigmaX, SigmaY [m] and SigmaOrientation [rad]
   --precision N         digits after the decimal point in the CSV, 0 to 9 (default 3)
   -h, --help            print this help and exit
+Options that take a value also accept --option=VALUE.
 
 Input files are CSV: a header line naming the columns (any order, any case), one row per
 line, '#' comment lines and blank lines ignored, fields may be quoted. Metres and radians.
@@ -48,12 +49,14 @@ line, '#' comment lines and blank lines ignored, fields may be quoted. Metres an
                or   id,range,bearing  range [m] > 0, bearing [rad] counter-clockwise from x;
                                       optional columns sigma_range [m] (default 0.05 m),
                                       sigma_bearing [rad] (default 0.02 rad)
-  An id appears at most once per observation file (fuse repeated sightings first).
+  A sigma must be > 0. An id appears at most once per observation file (fuse repeated
+  sightings first: a repeat is an error, not averaged).
   Ids in the known-landmark file localize the robot; all other ids are unknown landmarks.
 
 Output: the study's map CSV, header Type,ID,X,Y,Orientation (with --with-std also
-SigmaX,SigmaY,SigmaOrientation), 3 decimals unless --precision: Robot,NAME,x,y,heading for each localized
-robot, KnownLandmark,id,x,y,- and UnknownLandmark,id,x,y,- (by id, fused over robots).
+SigmaX,SigmaY,SigmaOrientation), 3 decimals unless --precision: Robot,NAME,x,y,heading
+for each localized robot, KnownLandmark,id,x,y,- and UnknownLandmark,id,x,y,- (by id,
+fused over the robots that saw it).
 --out and --svg files are written whole (a temporary file, then renamed) or not at all.
 
 Messages go to standard error: bad input as FILE:LINE:COLUMN: message; a robot that sees
