@@ -19,6 +19,17 @@ add_executable(comap-usage usage.cpp)
 target_link_libraries(comap-usage PRIVATE comap::comap comap_warnings)
 add_test(NAME comap_usage_run COMMAND comap-usage)
 
+# The study's four experiments as Monte Carlo runs (README: "Reproducing the study").
+add_executable(comap-experiments comap_experiments.cpp)
+target_link_libraries(comap-experiments PRIVATE comap::comap comap_warnings)
+add_test(NAME comap_experiments_run COMMAND comap-experiments --trials 20)
+add_test(NAME comap_experiments_csv
+  COMMAND comap-experiments --trials 5 --format csv --scenario "${CMAKE_CURRENT_SOURCE_DIR}/scenarios/study_exp2.csv")
+set_tests_properties(comap_experiments_csv PROPERTIES
+  PASS_REGULAR_EXPRESSION "^scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m\n\"study_exp2\",pairwise,5,")
+add_test(NAME comap_experiments_bad_scenario COMMAND comap-experiments --scenario no-such-file.csv)
+set_tests_properties(comap_experiments_bad_scenario PROPERTIES WILL_FAIL TRUE)
+
 # The NAOqi example needs the SDK; examples/naoqi stops with a clear error when it is missing.
 if(COMAP_WITH_NAOQI)
   add_subdirectory(naoqi)

@@ -1,0 +1,201 @@
+// comap-experiments: the study's four experiments (or any scenario file) as Monte Carlo runs on
+// simulated Naomark sweeps, each trial's detections solved by the study's pairwise method and by
+// comap's maximum-likelihood and misread-proof solvers; the mean absolute errors are printed next
+// to what the study measured on real NAOs (its Table 8).
+#include <comap/io/scenario_csv.hpp>
+#include <comap/sim/experiment.hpp>
+#include <comap/sim/scenario.hpp>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <vector>
+
+#if __has_include(<unistd.h>)
+#include <unistd.h>
+#define COMAP_HAS_ISATTY 1
+#endif
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: comap-experiments [--trials N] [--seed S] [--scenario FILE]... [--format table|csv]\n"
+    "\n"
+    "Runs N simulated mapping trials (default 1000) of each scenario and prints the mean absolute\n"
+    "errors of the study's pairwise solver and of comap's maximum-likelihood (ml) and misread-proof\n"
+    "(robust) solvers, all on the same simulated detections of each trial.\n"
+    "\n"
+    "  --trials N        trials per scenario (default 1000)\n"
+    "  --seed S          seed of the simulation (default 1); a run is reproducible from it\n"
+    "  --scenario FILE   a scenario CSV (rows Wall, KnownLandmark, UnknownLandmark, Robot; see\n"
+    "                    examples/scenarios); repeatable; default: the study's four experiments\n"
+    "  --format csv      one row per scenario and method, header\n"
+    "                    scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m\n"
+    "  --help            this text\n"
+    "\n"
+    "Simulation: NAO V5 top camera, 0.155 m Naomarks, three head sweeps per robot, half a QVGA\n"
+    "pixel (1.66 mrad) of noise on alpha, beta and sizeX, walls occlude. Errors: all = robots'\n"
+    "and unknown marks' positions together, robot heading as wrapped difference. The study's\n"
+    "figures were measured on real robots (one run each) and are shown for reference only.\n"
+    "Exit status: 0 done, 2 bad arguments or scenario file.\n";
+
+struct Arguments {
+  int trials = 1000;
+  unsigned seed = 1;
+  std::vector<std::string> scenario_files;
+  bool csv = false;
+};
+
+bool parseInt(const char* text, long long low, long long high, long long& value) {
+  char* end = nullptr;
+  errno = 0;
+  value = std::strtoll(text, &end, 10);
+  return errno == 0 && end != text && *end == '\0' && value >= low && value <= high;
+}
+
+/// Parses argv; prints the problem and returns nullopt on bad arguments (exit 2), or exits 0 on --help.
+std::optional<Arguments> parseArguments(int argc, char** argv) {
+  Arguments arguments;
+  for (int i = 1; i < argc; ++i) {
+    const std::string option = argv[i];
+    if (option == "--help" || option == "-h") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "comap-experiments: %s needs a value (see --help)\n", option.c_str());
+      return std::nullopt;
+    }
+    const char* value = argv[++i];
+    long long number = 0;
+    if (option == "--trials" && parseInt(value, 1, 100000000, number)) {
+      arguments.trials = static_cast<int>(number);
+    } else if (option == "--seed" && parseInt(value, 0, 4294967295LL, number)) {
+      arguments.seed = static_cast<unsigned>(number);
+    } else if (option == "--scenario") {
+      arguments.scenario_files.push_back(value);
+    } else if (option == "--format" && (std::strcmp(value, "csv") == 0 || std::strcmp(value, "table") == 0)) {
+      arguments.csv = std::strcmp(value, "csv") == 0;
+    } else {
+      std::fprintf(stderr, "comap-experiments: bad option or value: %s %s (see --help)\n", option.c_str(), value);
+      return std::nullopt;
+    }
+  }
+  return arguments;
+}
+
+/// A scenario to run and, for the study's own four, the number of its experiment.
+struct Run {
+  comap::sim::Scenario<double> scenario;
+  int study_experiment = 0;
+};
+
+const char* methodName(comap::PoseSolver solver) {
+  switch (solver) {
+    case comap::PoseSolver::kStudyPairwise: return "pairwise";
+    case comap::PoseSolver::kClosedForm: return "closed";
+    case comap::PoseSolver::kMaximumLikelihood: return "ml";
+    case comap::PoseSolver::kRobust: return "robust";
+  }
+  return "?";
+}
+
+const char* methodLabel(comap::PoseSolver solver) {
+  switch (solver) {
+    case comap::PoseSolver::kStudyPairwise: return "study pairwise (simulated)";
+    case comap::PoseSolver::kClosedForm: return "comap closed form";
+    case comap::PoseSolver::kMaximumLikelihood: return "comap maximum likelihood";
+    case comap::PoseSolver::kRobust: return "comap misread-proof";
+  }
+  return "?";
+}
+
+bool stderrIsTerminal() {
+#ifdef COMAP_HAS_ISATTY
+  return isatty(fileno(stderr)) != 0;
+#else
+  return false;
+#endif
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto arguments = parseArguments(argc, argv);
+  if (!arguments) return 2;
+  std::vector<Run> runs;
+  if (arguments->scenario_files.empty()) {
+    runs = {{comap::sim::studyExperiment1<double>(), 1}, {comap::sim::studyExperiment2<double>(), 2},
+            {comap::sim::studyExperiment3<double>(), 3}, {comap::sim::studyExperiment4<double>(), 4}};
+  }
+  for (const auto& file : arguments->scenario_files) {
+    auto scenario = comap::io::readScenarioCsvFile<double>(file);
+    if (!scenario) {
+      std::fprintf(stderr, "%s\n", comap::io::toString(scenario.error()).c_str());
+      return 2;
+    }
+    runs.push_back({std::move(*scenario), 0});
+  }
+
+  comap::sim::ExperimentOptions<double> options;
+  options.trials = arguments->trials;
+  options.seed = arguments->seed;
+  const bool progress = stderrIsTerminal();
+  if (arguments->csv) {
+    std::printf("scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m\n");
+  } else {
+    std::printf("comap experiments: %d trials per scenario, seed %u; simulated NAO V5, %.3f m marks, %d sweeps,\n"
+                "%.2f mrad noise on alpha, beta and sizeX. Mean absolute errors; \"localized\" and \"placed\" count\n"
+                "robot poses and unknown marks the solver gave, over all trials.\n\n",
+                options.trials, options.seed, options.sensing.mark_diameter, options.sensing.num_sweeps,
+                options.sensing.noise.sigma_alpha * 1e3);
+    std::printf("%-36s %8s %10s %12s %10s %10s %10s\n", "scenario / method", "all (m)", "robot (m)", "heading (rad)",
+                "unknown (m)", "localized", "placed");
+  }
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const Run& run = runs[r];
+    if (progress) {
+      options.progress = [&](int done, int total) {
+        if (done % 10 == 0 || done == total) {
+          std::fprintf(stderr, "\rscenario %zu/%zu (%s): trial %d/%d ", r + 1, runs.size(), run.scenario.name.c_str(),
+                       done, total);
+          std::fflush(stderr);
+        }
+      };
+    }
+    const auto errors = comap::sim::runExperiment(run.scenario, options);
+    if (progress) std::fprintf(stderr, "\r\033[K");
+    if (!errors) {
+      std::fprintf(stderr, "comap-experiments: %s: %s\n", run.scenario.name.c_str(), comap::toString(errors.error()));
+      return 2;
+    }
+    const std::string name = run.scenario.name;
+    if (arguments->csv) {
+      for (std::size_t s = 0; s < errors->size(); ++s) {
+        const auto& e = (*errors)[s];
+        std::printf("\"%s\",%s,%d,%.6f,%.6f,%.6f,%.6f\n", name.c_str(), methodName(options.solvers[s]), e.trials, e.all_m,
+                    e.robot_position_m, e.robot_heading_rad, e.unknown_m);
+      }
+      continue;
+    }
+    std::printf("%s\n", name.c_str());
+    if (const auto study = comap::sim::studyReportedErrors(run.study_experiment)) {
+      std::printf("  %-34s %8.3f %10.3f %12.3f %10s %10s %10s\n", "study on real NAOs (Table 8)", study->all_m,
+                  study->robot_position_m, study->robot_heading_rad, "-", "1 run", "");
+    }
+    for (std::size_t s = 0; s < errors->size(); ++s) {
+      const auto& e = (*errors)[s];
+      const int robots = e.robots_localized + e.robots_missing;
+      const int marks = e.unknown_placed + e.unknown_missing;
+      char localized[32], placed[32];
+      std::snprintf(localized, sizeof localized, "%d/%d", e.robots_localized, robots);
+      std::snprintf(placed, sizeof placed, "%d/%d", e.unknown_placed, marks);
+      std::printf("  %-34s %8.3f %10.3f %12.3f %10.3f %10s %10s\n", methodLabel(options.solvers[s]), e.all_m,
+                  e.robot_position_m, e.robot_heading_rad, e.unknown_m, localized, placed);
+    }
+  }
+  return 0;
+}
