@@ -33,7 +33,8 @@ enum class Error {
   kUnknownRobot,          ///< a robot name the shared map does not hold
   kRobotNotLocalized,     ///< the robot is in the map but has no pose (see its own error)
   kIoError,               ///< a file could not be written or renamed into place
-  kMalformedInput,        ///< text that does not parse: unknown row type, wrong field count, non-numeric field
+  kMalformedInput,        ///< input without the documented layout: a CSV row or an SDK value of the wrong shape
+  kInvalidGrid,           ///< a grid with a non-positive cell size or a value count unlike columns x rows
 };
 
 /// @return a short English description of @p error, naming the problem.
@@ -58,7 +59,8 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kUnknownRobot: return "no robot of that name in the map";
     case Error::kRobotNotLocalized: return "robot is not localized";
     case Error::kIoError: return "file could not be written";
-    case Error::kMalformedInput: return "malformed input text";
+    case Error::kMalformedInput: return "input does not have the documented layout";
+    case Error::kInvalidGrid: return "grid cell size must be positive and values must number columns x rows";
   }
   return "unknown error";
 }

@@ -174,8 +174,9 @@ enum class Visibility {
   kOccluded,             ///< a wall (other than the one it lies on) crosses the line of sight
 };
 
-/// @return a short English description of @p visibility.
-constexpr const char* toString(Visibility visibility) noexcept {
+/// @return a short English description of @p visibility. (Not named toString: doctest would then
+/// stringify Visibility through it by ADL and fail to compile CHECK(a == b).)
+constexpr const char* describe(Visibility visibility) noexcept {
   switch (visibility) {
     case Visibility::kVisible: return "visible";
     case Visibility::kOutsideSweep: return "outside the head sweep";
@@ -198,7 +199,7 @@ template <typename Scalar> struct MarkSighting {
   Scalar distance = Scalar(0);  ///< camera centre to mark centre at head_yaw [m]
   Scalar size_px = Scalar(0);   ///< apparent diameter [px]
   Scalar tilt = Scalar(0);      ///< angle between the mark's normal and the line of sight [rad]
-  /// The noise-free detection at head_yaw (filled whenever the mark is in the field of view): feed
+  /// The noise-free detection at head_yaw (always computed; a real one only when kVisible): feed
   /// it to observeNaomark() for the covariance a planner needs.
   MarkDetection<Scalar> detection;
 };
