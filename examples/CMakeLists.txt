@@ -30,6 +30,16 @@ set_tests_properties(comap_experiments_csv PROPERTIES
 add_test(NAME comap_experiments_bad_scenario COMMAND comap-experiments --scenario no-such-file.csv)
 set_tests_properties(comap_experiments_bad_scenario PROPERTIES WILL_FAIL TRUE)
 
+# The layout planner: a heat map of the predicted position sigma over the area.
+add_executable(comap-plan comap_plan.cpp)
+target_link_libraries(comap-plan PRIVATE comap::comap comap_warnings)
+add_test(NAME comap_plan_run
+  COMMAND comap-plan "${CMAKE_CURRENT_SOURCE_DIR}/scenarios/study_exp1.csv" --out plan_exp1.svg --cell 0.1
+  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+set_tests_properties(comap_plan_run PROPERTIES PASS_REGULAR_EXPRESSION "bluenao +at \\(0.75, 0.60, 1.57\\): 0.0[0-9]+ m")
+add_test(NAME comap_plan_no_scenario COMMAND comap-plan --cell 0.1)
+set_tests_properties(comap_plan_no_scenario PROPERTIES WILL_FAIL TRUE)
+
 # The NAOqi example needs the SDK; examples/naoqi stops with a clear error when it is missing.
 if(COMAP_WITH_NAOQI)
   add_subdirectory(naoqi)

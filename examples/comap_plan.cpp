@@ -1,0 +1,180 @@
+// comap-plan: where should the known landmarks go? For a scenario file, the predicted position
+// standard deviation (Cramer-Rao bound after the NAO's head sweeps, with the simulator's field of
+// view, detection range, tilt limit and walls) of a robot at every point of the area, as an SVG
+// heat map, and the figure at each of the scenario's robots.
+#include <comap/io/scenario_csv.hpp>
+#include <comap/io/svg_heat_map.hpp>
+#include <comap/sim/planner.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <algorithm>
+#include <cstdlib>
+#include <optional>
+#include <string>
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: comap-plan SCENARIO.csv [--out plan.svg] [--cell M] [--heading RAD] [--camera v5|v6] [--sweeps N]\n"
+    "\n"
+    "Writes an SVG heat map of the predicted position standard deviation sqrt(var x + var y) [m]\n"
+    "of a NAO standing at each cell of the scenario's area (the largest loop of its walls) and\n"
+    "sweeping its head, localized from the known landmarks it can see. Grey cells: the robot\n"
+    "cannot stand there (outside the area, within 0.15 m of a wall) or sees fewer than 2 known\n"
+    "landmarks. Also prints the prediction at each robot of the scenario.\n"
+    "\n"
+    "  --out FILE      the SVG to write (default plan.svg), whole or not at all\n"
+    "  --cell M        grid spacing in metres (default 0.05)\n"
+    "  --heading RAD   the robots' heading everywhere (default: the first robot's, else pi/2)\n"
+    "  --camera v5|v6  NAO top camera: V5 60.97 x 47.64 deg (default) or V6 56.3 x 43.7 deg\n"
+    "  --sweeps N      head sweeps whose detections are averaged (default 3)\n"
+    "  --help          this text\n"
+    "\n"
+    "Sensor model: 0.155 m Naomarks, half a QVGA pixel (1.66 mrad) of noise on alpha, beta and\n"
+    "sizeX, detected from 14 to 160 px and up to 60 deg of tilt. Exit status: 0 written, 2 bad\n"
+    "arguments or scenario, 1 the file could not be written.\n";
+
+struct Arguments {
+  std::string scenario;
+  std::string out = "plan.svg";
+  double cell = 0.05;
+  std::optional<double> heading;
+  bool v6 = false;
+  int sweeps = 3;
+};
+
+bool parseNumber(const char* text, double& value) {
+  char* end = nullptr;
+  errno = 0;
+  value = std::strtod(text, &end);
+  return errno == 0 && end != text && *end == '\0' && std::isfinite(value);
+}
+
+std::optional<Arguments> parseArguments(int argc, char** argv) {
+  Arguments arguments;
+  for (int i = 1; i < argc; ++i) {
+    const std::string option = argv[i];
+    if (option == "--help" || option == "-h") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    }
+    if (option.rfind("--", 0) != 0) {
+      if (!arguments.scenario.empty()) {
+        std::fprintf(stderr, "comap-plan: one scenario file only (see --help)\n");
+        return std::nullopt;
+      }
+      arguments.scenario = option;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "comap-plan: %s needs a value (see --help)\n", option.c_str());
+      return std::nullopt;
+    }
+    const std::string value = argv[++i];
+    double number = 0.0;
+    bool good = true;
+    if (option == "--out") {
+      arguments.out = value;
+    } else if (option == "--cell") {
+      good = parseNumber(value.c_str(), number) && number >= 0.005 && number <= 10.0;
+      arguments.cell = number;
+    } else if (option == "--heading") {
+      good = parseNumber(value.c_str(), number);
+      arguments.heading = number;
+    } else if (option == "--camera") {
+      good = value == "v5" || value == "v6";
+      arguments.v6 = value == "v6";
+    } else if (option == "--sweeps") {
+      good = parseNumber(value.c_str(), number) && number >= 1 && number <= 100 && number == std::floor(number);
+      arguments.sweeps = static_cast<int>(number);
+    } else {
+      good = false;
+    }
+    if (!good) {
+      std::fprintf(stderr, "comap-plan: bad option or value: %s %s (see --help)\n", option.c_str(), value.c_str());
+      return std::nullopt;
+    }
+  }
+  if (arguments.scenario.empty()) {
+    std::fprintf(stderr, "comap-plan: no scenario file (see --help)\n");
+    return std::nullopt;
+  }
+  return arguments;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto arguments = parseArguments(argc, argv);
+  if (!arguments) return 2;
+  const auto scenario = comap::io::readScenarioCsvFile<double>(arguments->scenario);
+  if (!scenario) {
+    std::fprintf(stderr, "%s\n", comap::io::toString(scenario.error()).c_str());
+    return 2;
+  }
+  comap::sim::LayoutPlanOptions<double> options;
+  options.cell_size = arguments->cell;
+  options.sensing.num_sweeps = arguments->sweeps;
+  if (arguments->v6) options.sensing.camera = comap::sim::naoV6TopCamera<double>();
+  options.heading = arguments->heading ? *arguments->heading
+                    : scenario->robots.empty() ? comap::pi<double> / 2.0
+                                               : scenario->robots.front().T_map_robot.heading;
+  const auto grid = comap::sim::planLayout(*scenario, options);
+  if (!grid) {
+    std::fprintf(stderr, "comap-plan: %s: %s\n", arguments->scenario.c_str(), comap::toString(grid.error()));
+    return 2;
+  }
+
+  std::printf("%s: predicted position sigma (Cramer-Rao bound, %d sweeps, %s camera)\n", scenario->name.c_str(),
+              options.sensing.num_sweeps, arguments->v6 ? "V6" : "V5");
+  for (const auto& robot : scenario->robots) {
+    const auto sigma = comap::sim::predictPositionSigma(robot.T_map_robot, scenario->known, scenario->walls, options.sensing);
+    if (sigma) {
+      std::printf("  %-12s at (%.2f, %.2f, %.2f): %.4f m\n", robot.name.c_str(), robot.T_map_robot.x, robot.T_map_robot.y,
+                  robot.T_map_robot.heading, *sigma);
+    } else {
+      std::printf("  %-12s at (%.2f, %.2f, %.2f): %s\n", robot.name.c_str(), robot.T_map_robot.x, robot.T_map_robot.y,
+                  robot.T_map_robot.heading, comap::toString(sigma.error()));
+    }
+  }
+  int localizable = 0, standing = 0;
+  double best = INFINITY;
+  for (const double value : grid->values) {
+    if (!std::isnan(value)) {
+      ++localizable;
+      best = std::min(best, value);
+    }
+  }
+  for (int row = 0; row < grid->rows; ++row) {
+    for (int column = 0; column < grid->columns; ++column) {
+      const auto centre = grid->cellCentre(column, row);
+      standing += scenario->area.empty() || comap::pointInPolygon(centre, scenario->area) ? 1 : 0;
+    }
+  }
+  std::printf("  grid %d x %d cells of %.3f m at heading %.2f rad: %d of %d cells in the area localizable",
+              grid->columns, grid->rows, options.cell_size, options.heading, localizable, standing);
+  if (localizable > 0) std::printf(", best %.4f m", best);
+  std::printf("\n");
+
+  comap::io::HeatMapOverlay<double> overlay;
+  overlay.walls = scenario->walls;
+  overlay.area = scenario->area;
+  for (const auto& mark : scenario->known) overlay.known_landmarks.push_back({mark.id, mark.p_map});
+  for (const auto& mark : scenario->unknown) overlay.unknown_landmarks.push_back({mark.id, mark.p_map});
+  for (const auto& robot : scenario->robots) overlay.robots.push_back({robot.name, robot.T_map_robot});
+  comap::io::HeatMapOptions svg;
+  char heading[32];
+  std::snprintf(heading, sizeof heading, "%.2f", options.heading);
+  svg.title = scenario->name + ": predicted position sigma, robots facing " + heading + " rad";
+  svg.value_label = "position sigma [m]";
+  svg.missing_label = "no prediction";
+  svg.value_decimals = 3;
+  if (const comap::Status written = comap::io::writeHeatMapSvgFile(*grid, arguments->out, overlay, svg); !written) {
+    std::fprintf(stderr, "comap-plan: %s: %s\n", arguments->out.c_str(), comap::toString(written.error()));
+    return 1;
+  }
+  std::printf("heat map written to %s\n", arguments->out.c_str());
+  return 0;
+}
