@@ -58,7 +58,9 @@ comap_map_test(out_file EXIT 0 ARGS ${two_robots} --out map.csv STDOUT_EMPTY
                FILE map.csv FILE_SAME expected_map.csv NO_FILES map.csv.tmp)
 comap_map_test(svg_file EXIT 0 ARGS ${two_robots} --svg map.svg STDOUT expected_map.csv
                FILE map.svg FILE_HAS "<svg" "bluenao" "orangenao" "</svg>" NO_FILES map.svg.tmp)
-comap_map_test(every_solver_maps_noise_free_data EXIT 0 ARGS ${two_robots} --solver=robust STDOUT expected_map.csv)
+foreach(solver robust closed pairwise)
+  comap_map_test(${solver}_solver_maps_noise_free_data EXIT 0 ARGS ${two_robots} --solver=${solver} STDOUT expected_map.csv)
+endforeach()
 comap_map_test(robot_sees_one_known_landmark EXIT 1
                ARGS --known known.csv --robot bluenao=blue.csv --robot greynao=grey.csv --out map.csv
                FILE map.csv FILE_SAME expected_map_without_grey.csv

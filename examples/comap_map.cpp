@@ -2,6 +2,7 @@
 // observation file per robot, localizes every robot, places and fuses the unknown landmarks, and
 // writes the study's map CSV (stdout or --out) and, on request, an SVG picture of the map.
 #include <comap/io/csv.hpp>
+#include <comap/io/file_output.hpp>
 #include <comap/io/known_landmarks_csv.hpp>
 #include <comap/io/map_csv.hpp>
 #include <comap/io/observations_csv.hpp>
@@ -11,6 +12,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -252,6 +254,18 @@ int main(int argc, char** argv) {
   csv_options.with_std = arguments.with_std;
   csv_options.precision = arguments.precision;
   const std::string csv = comap::io::mapCsvString(map, csv_options);
+  // Both outputs are made before either is written, so a map that cannot be drawn writes nothing.
+  std::string svg;
+  if (!arguments.svg_file.empty()) {
+    comap::io::MapSvgOptions svg_options;
+    svg_options.title = std::string("comap-map: ") + comap::toString(arguments.solver) + " solver";
+    auto drawn = comap::io::mapSvgString(map, {}, svg_options);
+    if (!drawn) {
+      complain(arguments.svg_file + ": cannot draw the map: " + comap::toString(drawn.error()) + " (nothing written)");
+      return kExitBadInput;
+    }
+    svg = std::move(*drawn);
+  }
   if (arguments.out_file.empty()) {
     if (std::fwrite(csv.data(), 1, csv.size(), stdout) != csv.size() || std::fflush(stdout) != 0) {
       complain("cannot write the map to standard output");
@@ -262,10 +276,8 @@ int main(int argc, char** argv) {
     return kExitCannotWrite;
   }
   if (!arguments.svg_file.empty()) {
-    comap::io::MapSvgOptions svg_options;
-    svg_options.title = std::string("comap-map: ") + comap::toString(arguments.solver) + " solver";
-    if (const comap::Status written = comap::io::writeMapSvgFile(map, arguments.svg_file, {}, svg_options); !written) {
-      complain(arguments.svg_file + ": cannot write the map SVG: " + comap::toString(written.error()) + " (nothing written)");
+    if (const comap::Status written = comap::io::writeFileWhole(arguments.svg_file, svg); !written) {
+      complain(arguments.svg_file + ": cannot write the map SVG (nothing written)");
       return kExitCannotWrite;
     }
   }

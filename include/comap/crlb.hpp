@@ -13,6 +13,7 @@
 #include <Eigen/Cholesky>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace comap {
@@ -54,6 +55,29 @@ template <typename Scalar> struct NaomarkModel {
   }
 };
 
+/// @brief Cramer-Rao bound of (x, y, heading) at pose @p T from correspondences whose noise-free
+/// robot-frame points and covariances are given: I^-1 with I = sum J_i^T W_i J_i (poseInformation),
+/// symmetrized.
+/// @return kTooFewLandmarks (< 2), the errors of checkCorrespondence, or kDegenerateGeometry
+/// (an LDLT pivot below 1e3 eps of the largest diagonal entry: singular information)
+template <typename Scalar>
+Result<Matrix3<Scalar>> poseCovarianceBound(const std::vector<Correspondence<Scalar>>& correspondences,
+                                            const Pose2<Scalar>& T) {
+  if (correspondences.size() < 2) return Error::kTooFewLandmarks;
+  if (!T.isFinite()) return Error::kNonFiniteInput;
+  for (const auto& c : correspondences) {
+    if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
+  }
+  const Matrix3<Scalar> information = poseInformation(correspondences, T);
+  const Eigen::LDLT<Matrix3<Scalar>> solver(information);
+  const Scalar scale = information.diagonal().maxCoeff();
+  if (solver.info() != Eigen::Success || !(solver.vectorD().minCoeff() > scale * Scalar(1e3) * std::numeric_limits<Scalar>::epsilon())) {
+    return Error::kDegenerateGeometry;
+  }
+  const Matrix3<Scalar> covariance = solver.solve(Matrix3<Scalar>::Identity());
+  return Matrix3<Scalar>(Scalar(0.5) * (covariance + covariance.transpose()));
+}
+
 /// @brief Cramer-Rao bound of (x, y, heading) at a hypothetical pose: I^-1 with
 /// I = sum J_i^T W_i J_i over the known landmarks (pose_estimate.hpp's poseInformation), each
 /// seen with the model's covariance at its noise-free robot-frame position. An efficient
@@ -77,16 +101,9 @@ Result<Matrix3<Scalar>> predictPoseCovariance(const Pose2<Scalar>& T_map_robot,
     c.p_robot = T_robot_map * p_map;
     c.cov_robot = model.covarianceAt(c.p_robot);
     if (!c.cov_robot.allFinite()) return Error::kInvalidCovariance;  // the model failed (e.g. bad sigmas)
-    if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
     correspondences.push_back(c);
   }
-  const Matrix3<Scalar> information = poseInformation(correspondences, T_map_robot);
-  const Eigen::LDLT<Matrix3<Scalar>> solver(information);
-  const Scalar scale = information.diagonal().maxCoeff();
-  if (solver.info() != Eigen::Success || !(solver.vectorD().minCoeff() > scale * Scalar(1e3) * std::numeric_limits<Scalar>::epsilon())) {
-    return Error::kDegenerateGeometry;
-  }
-  return Matrix3<Scalar>(solver.solve(Matrix3<Scalar>::Identity()));
+  return poseCovarianceBound(correspondences, T_map_robot);
 }
 
 }  // namespace comap

@@ -182,13 +182,18 @@ TEST_CASE_TEMPLATE("sightMark says why a mark is not seen", Scalar, float, doubl
 
 TEST_CASE_TEMPLATE("a mark on a wall faces the viewer side and a free mark faces every way", Scalar, float, double) {
   const std::vector<comap::Segment2<Scalar>> walls = {wallFrom<Scalar>(0, 0, 0, 2)};
-  const comap::Vector2<Scalar> on_wall(Scalar(0.004), Scalar(1));
-  const auto from_right = comap::sim::markFacing(on_wall, walls, comap::Vector2<Scalar>(Scalar(1), Scalar(1)));
+  const comap::Vector2<Scalar> on_line(Scalar(0), Scalar(1));
+  const auto from_right = comap::sim::markFacing(on_line, walls, comap::Vector2<Scalar>(Scalar(1), Scalar(1)));
   CHECK(from_right.on_wall);
   CHECK(from_right.wall == 0);
   CHECK(from_right.normal.x() == doctest::Approx(1.0));
-  const auto from_left = comap::sim::markFacing(on_wall, walls, comap::Vector2<Scalar>(Scalar(-1), Scalar(1)));
+  const auto from_left = comap::sim::markFacing(on_line, walls, comap::Vector2<Scalar>(Scalar(-1), Scalar(1)));
   CHECK(from_left.normal.x() == doctest::Approx(-1.0));
+  // 4 mm off the line on the +x side: printed on that side, whoever looks.
+  const comap::Vector2<Scalar> printed_right(Scalar(0.004), Scalar(1));
+  const auto behind = comap::sim::markFacing(printed_right, walls, comap::Vector2<Scalar>(Scalar(-1), Scalar(1)));
+  CHECK(behind.on_wall);
+  CHECK(behind.normal.x() == doctest::Approx(1.0));
   const auto free_mark = comap::sim::markFacing(comap::Vector2<Scalar>(Scalar(0.02), Scalar(1)), walls,
                                                 comap::Vector2<Scalar>(Scalar(1), Scalar(1)));
   CHECK_FALSE(free_mark.on_wall);
@@ -199,6 +204,17 @@ TEST_CASE_TEMPLATE("a mark on a wall faces the viewer side and a free mark faces
   CHECK(comap::sim::sightMark(T_map_robot, markAt<Scalar>(1, 0.004, 1.0), walls, options).visibility ==
         comap::sim::Visibility::kTooTilted);
   CHECK(comap::sim::canSee(T_map_robot, markAt<Scalar>(1, 0.02, 1.0), walls, options));
+}
+
+TEST_CASE_TEMPLATE("a mark printed on one side of a thin wall is not seen from the other side", Scalar, float, double) {
+  // A one-segment wall x = 1.5 with a mark 5 mm off it on the robot side, and one on the far side.
+  const comap::sim::SweepSimulationOptions<Scalar> options;
+  const comap::Pose2<Scalar> T_map_robot{};
+  const std::vector<comap::Segment2<Scalar>> wall = {wallFrom<Scalar>(1.5, -5, 1.5, 5)};
+  CHECK(comap::sim::sightMark(T_map_robot, markAt<Scalar>(1, 1.495, 0.2), wall, options).visibility ==
+        comap::sim::Visibility::kVisible);
+  CHECK(comap::sim::sightMark(T_map_robot, markAt<Scalar>(2, 1.505, 0.2), wall, options).visibility ==
+        comap::sim::Visibility::kTooTilted);
 }
 
 TEST_CASE_TEMPLATE("lineOfSightClear skips only the walls the target lies on", Scalar, float, double) {

@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace {
@@ -111,6 +112,10 @@ TEST_CASE_TEMPLATE("planLayout grids the area and leaves out walls and blind spo
   REQUIRE(sigma);
   CHECK(at(Scalar(0.75), Scalar(0.85)) == doctest::Approx(*sigma));
   options.cell_size = Scalar(0);
+  CHECK(comap::test::errorOf(comap::sim::planLayout(scenario, options)) == comap::Error::kInvalidGrid);
+  options.cell_size = Scalar(1e-4);  // 576 million cells: refused, not allocated
+  CHECK(comap::test::errorOf(comap::sim::planLayout(scenario, options)) == comap::Error::kInvalidGrid);
+  options.cell_size = std::numeric_limits<Scalar>::quiet_NaN();
   CHECK(comap::test::errorOf(comap::sim::planLayout(scenario, options)) == comap::Error::kInvalidGrid);
 }
 }  // TEST_SUITE

@@ -129,9 +129,12 @@ template <typename Scalar> struct MarkFacing {
 };
 
 /// @brief How a mark faces a viewer at @p p_viewer. The scenario gives no orientations, so: a mark
-/// within @p tolerance of a wall lies on the first such wall and faces out of it on the viewer's
-/// side (n = the wall's unit normal with n.(p_viewer - p_mark) >= 0); a free-standing mark (on no
-/// wall) faces every way (a post with marks all round), so it is never too tilted.
+/// within @p tolerance of a wall lies on the first such wall and faces out of it: on the side of
+/// the wall's line it is on when it is more than 1 mm off that line (so write a mark on a thin,
+/// one-segment wall a few mm off it, on its printed side: from behind, the viewer sees its back),
+/// else on the viewer's side (n = the wall's unit normal with n.(p_viewer - p_mark) >= 0: right
+/// for the face of a thick wall, whose other faces hide it from behind); a free-standing mark (on
+/// no wall) faces every way (a post with marks all round), so it is never too tilted.
 template <typename Scalar>
 MarkFacing<Scalar> markFacing(const Vector2<Scalar>& p_mark, const std::vector<Segment2<Scalar>>& walls,
                               const Vector2<Scalar>& p_viewer, Scalar tolerance = Scalar(0.01)) {
@@ -143,7 +146,11 @@ MarkFacing<Scalar> markFacing(const Vector2<Scalar>& p_mark, const std::vector<S
     facing.on_wall = true;
     facing.wall = i;
     facing.normal = Vector2<Scalar>(-along.y(), along.x()).normalized();
-    if (facing.normal.dot(p_viewer - p_mark) < Scalar(0)) facing.normal = -facing.normal;
+    // Off the wall's line by more than 1 mm: printed on that side only, so a viewer behind a thin
+    // (one-segment) wall sees its back (tilt > 90 deg). On the line: the face toward the viewer.
+    const Scalar offset = facing.normal.dot(p_mark - walls[i].a);
+    const Scalar side = std::abs(offset) > Scalar(1e-3) ? offset : facing.normal.dot(p_viewer - p_mark);
+    if (side < Scalar(0)) facing.normal = -facing.normal;
     return facing;
   }
   return facing;

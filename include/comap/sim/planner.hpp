@@ -3,7 +3,9 @@
 /// see (the simulator's field of view, range window, tilt limit and walls), over a grid of positions.
 #pragma once
 
+#include <comap/angles.hpp>
 #include <comap/correspondence.hpp>
+#include <comap/crlb.hpp>
 #include <comap/geometry.hpp>
 #include <comap/io/svg_heat_map.hpp>
 #include <comap/naomark.hpp>
@@ -11,8 +13,6 @@
 #include <comap/result.hpp>
 #include <comap/sim/nao_sensor.hpp>
 #include <comap/sim/scenario.hpp>
-
-#include <Eigen/Cholesky>
 
 #include <algorithm>
 #include <cmath>
@@ -26,14 +26,14 @@ namespace comap::sim {
 /// of its noise-free detection at the centring head yaw (observeNaomark with options.noise),
 /// divided by the number of sweeps (fuseSweeps averages them), and the bound is
 /// (sum J_i^T W_i J_i)^-1 (poseInformation).
-/// @return kTooFewLandmarks (fewer than 2 known marks visible), kNonFiniteInput, or
-/// kDegenerateGeometry (singular information: the visible marks coincide as seen from the robot)
+/// @return kTooFewLandmarks (fewer than 2 known marks visible), kNonFiniteInput, kEmptyInput (no
+/// sweeps), or kDegenerateGeometry (singular information: the visible marks coincide as seen from the robot)
 template <typename Scalar>
 Result<Matrix3<Scalar>> predictSweepCovariance(const Pose2<Scalar>& T_map_robot, const std::vector<SimulatedMark<Scalar>>& known,
                                                const std::vector<Segment2<Scalar>>& walls,
                                                const SweepSimulationOptions<Scalar>& options) {
   if (!T_map_robot.isFinite()) return Error::kNonFiniteInput;
-  if (options.num_sweeps < 1) return Error::kTooFewLandmarks;
+  if (options.num_sweeps < 1) return Error::kEmptyInput;
   std::vector<Correspondence<Scalar>> correspondences;
   for (const auto& mark : known) {
     const MarkSighting<Scalar> sighting = sightMark(T_map_robot, mark, walls, options);
@@ -47,14 +47,7 @@ Result<Matrix3<Scalar>> predictSweepCovariance(const Pose2<Scalar>& T_map_robot,
     c.p_map = mark.p_map;
     correspondences.push_back(c);
   }
-  if (correspondences.size() < 2) return Error::kTooFewLandmarks;
-  const Matrix3<Scalar> information = poseInformation(correspondences, T_map_robot);
-  const Eigen::LDLT<Matrix3<Scalar>> solver(information);
-  const Scalar scale = information.diagonal().maxCoeff();
-  if (solver.info() != Eigen::Success || !(solver.vectorD().minCoeff() > Scalar(64) * std::numeric_limits<Scalar>::epsilon() * scale)) {
-    return Error::kDegenerateGeometry;
-  }
-  return Matrix3<Scalar>(solver.solve(Matrix3<Scalar>::Identity()));
+  return poseCovarianceBound(correspondences, T_map_robot);
 }
 
 /// @brief sqrt(trace of the position block) of predictSweepCovariance(): the predicted RMS
@@ -67,11 +60,14 @@ Result<Scalar> predictPositionSigma(const Pose2<Scalar>& T_map_robot, const std:
   return std::sqrt((*covariance)(0, 0) + (*covariance)(1, 1));
 }
 
+/// The largest grid planLayout() computes: 10^7 cells (a 100 m square at 3 cm).
+inline constexpr double kMaxPlanCells = 1e7;
+
 /// Options of planLayout().
 template <typename Scalar> struct LayoutPlanOptions {
   SweepSimulationOptions<Scalar> sensing;
   Scalar cell_size = Scalar(0.05);  ///< grid spacing [m]
-  Scalar heading = Scalar(1.5708);  ///< the robots' heading at every cell [rad] (the study's robots face +y)
+  Scalar heading = pi<Scalar> / Scalar(2);  ///< the robots' heading at every cell [rad] (the study's robots face +y)
   /// Cells closer than this to a wall are left out (NaN): a NAO's body is about 0.15 m from its centre.
   Scalar wall_clearance = Scalar(0.15);
 };
@@ -80,7 +76,8 @@ template <typename Scalar> struct LayoutPlanOptions {
 /// of a grid over the scenario's area (or the bounding box of its marks and robots when it has
 /// none), all at options.heading; NaN where the robot cannot stand (outside the area, within
 /// wall_clearance of a wall) or cannot be localized (fewer than 2 known marks in sight).
-/// @return kInvalidGrid for a cell size that is not positive, kEmptyInput for nothing to span
+/// @return kInvalidGrid for a cell size that is not positive or a grid above kMaxPlanCells,
+/// kEmptyInput for nothing to span
 template <typename Scalar>
 Result<io::HeatMapGrid<Scalar>> planLayout(const Scenario<Scalar>& scenario, const LayoutPlanOptions<Scalar>& options = {}) {
   if (!(options.cell_size > Scalar(0)) || !std::isfinite(static_cast<double>(options.cell_size))) return Error::kInvalidGrid;
@@ -100,8 +97,11 @@ Result<io::HeatMapGrid<Scalar>> planLayout(const Scenario<Scalar>& scenario, con
   io::HeatMapGrid<Scalar> grid;
   grid.min_corner = low;
   grid.cell_size = Vector2<Scalar>::Constant(options.cell_size);
-  grid.columns = std::max(1, static_cast<int>(std::ceil((high.x() - low.x()) / options.cell_size)));
-  grid.rows = std::max(1, static_cast<int>(std::ceil((high.y() - low.y()) / options.cell_size)));
+  const double columns = std::ceil(static_cast<double>((high.x() - low.x()) / options.cell_size));
+  const double rows = std::ceil(static_cast<double>((high.y() - low.y()) / options.cell_size));
+  if (!(columns * rows <= kMaxPlanCells)) return Error::kInvalidGrid;
+  grid.columns = std::max(1, static_cast<int>(columns));
+  grid.rows = std::max(1, static_cast<int>(rows));
   grid.values.assign(static_cast<std::size_t>(grid.columns) * static_cast<std::size_t>(grid.rows),
                      std::numeric_limits<Scalar>::quiet_NaN());
   for (int row = 0; row < grid.rows; ++row) {
