@@ -24,6 +24,7 @@ constexpr comap::Error kAllErrors[] = {
     comap::Error::kNoConvergence,     comap::Error::kInconsistentObservations, comap::Error::kDuplicateId, comap::Error::kInvalidId,
     comap::Error::kEmptyInput,        comap::Error::kInvalidWeight,       comap::Error::kAmbiguousMean,
     comap::Error::kUnknownRobot,      comap::Error::kRobotNotLocalized,   comap::Error::kIoError,
+    comap::Error::kInvalidPolygon,
 };
 
 /// An error type other than comap::Error, as a parser's.

@@ -4,6 +4,7 @@
 
 #include <comap/angles.hpp>
 #include <comap/angular_size.hpp>
+#include <comap/area.hpp>
 #include <comap/correspondence.hpp>
 #include <comap/crlb.hpp>
 #include <comap/known_landmarks.hpp>

@@ -33,6 +33,7 @@ enum class Error {
   kUnknownRobot,          ///< a robot name the shared map does not hold
   kRobotNotLocalized,     ///< the robot is in the map but has no pose (see its own error)
   kIoError,               ///< a file could not be written or renamed into place
+  kInvalidPolygon,        ///< a polygon with fewer than 3 vertices, zero area, repeated vertices or self-intersections
 };
 
 /// @return a short English description of @p error, naming the problem.
@@ -57,6 +58,7 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kUnknownRobot: return "no robot of that name in the map";
     case Error::kRobotNotLocalized: return "robot is not localized";
     case Error::kIoError: return "file could not be written";
+    case Error::kInvalidPolygon: return "polygon needs 3 or more distinct vertices, non-zero area and no self-intersection";
   }
   return "unknown error";
 }
