@@ -1,7 +1,9 @@
 #include <comap/area.hpp>
+#include <comap/shared_map.hpp>
 
 #include "support/checks.hpp"
 #include "support/error_checks.hpp"
+#include "support/map_fixtures.hpp"
 
 #include <doctest/doctest.h>
 
@@ -60,6 +62,39 @@ double sampledProbabilityOutsideL(const Eigen::Vector2d& mean, const Eigen::Matr
     if (!inLShape(mean.x() + l11 * z1, mean.y() + l21 * z1 + l22 * z2)) ++outside;
   }
   return static_cast<double>(outside) / samples;
+}
+
+/// The study's experiment 1 (Table 4) as the robots computed it: known 68, 119, 85 seen without
+/// noise (sigma 0.05 m) from the poses the study calculated, bluenao (0.58, 0.73, 1.50) and
+/// orangenao (1.85, 0.50, 1.65); unknown 107 seen by bluenao where the study placed it,
+/// (-0.17, 0.94), and 84 at (1.08, 0.92); 114 seen by orangenao at (2.49, 0.46).
+template <typename Scalar> comap::SharedMap<Scalar> studyExperiment1() {
+  comap::SharedMap<Scalar> map;
+  const std::vector<std::pair<comap::LandmarkId, comap::Vector2<Scalar>>> known = {
+      {68, point<Scalar>(1.11, 2.40)}, {119, point<Scalar>(1.60, 1.89)}, {85, point<Scalar>(0.75, 2.15)}};
+  for (const auto& [id, p] : known) REQUIRE(map.addKnownLandmark(id, p));
+  const Scalar sigma = Scalar(0.05);
+  const auto observe = [&](const comap::Pose2<Scalar>& pose,
+                           const std::vector<std::pair<comap::LandmarkId, comap::Vector2<Scalar>>>& unknown) {
+    std::vector<comap::Observation<Scalar>> seen;
+    for (const auto& [id, p] : known) seen.push_back(test::observePoint(pose, id, p, sigma));
+    for (const auto& [id, p] : unknown) seen.push_back(test::observePoint(pose, id, p, sigma));
+    return seen;
+  };
+  const comap::Pose2<Scalar> bluenao{Scalar(0.58), Scalar(0.73), Scalar(1.50)};
+  const comap::Pose2<Scalar> orangenao{Scalar(1.85), Scalar(0.50), Scalar(1.65)};
+  REQUIRE(map.addRobot("bluenao", observe(bluenao, {{107, point<Scalar>(-0.17, 0.94)}, {84, point<Scalar>(1.08, 0.92)}})));
+  REQUIRE(map.addRobot("orangenao", observe(orangenao, {{114, point<Scalar>(2.49, 0.46)}})));
+  return map;
+}
+
+template <typename Scalar>
+const comap::UnknownLandmarkEstimate<Scalar>& unknownById(const comap::SharedMap<Scalar>& map, comap::LandmarkId id) {
+  for (const auto& landmark : map.unknownLandmarks()) {
+    if (landmark.id == id) return landmark;
+  }
+  FAIL("unknown landmark missing");
+  return map.unknownLandmarks().front();
 }
 
 }  // namespace
@@ -383,5 +418,77 @@ TEST_CASE_TEMPLATE("Area handles tiny covariances without underflow", Scalar, fl
   const auto constrained = square.constrain(point<Scalar>(1.1, 0.5), covariance);
   REQUIRE(constrained);
   CHECK(test::near(constrained->p_map, point<Scalar>(1, 0.5), Scalar(1e-6)));
+}
+
+TEST_CASE_TEMPLATE("SharedMap reports the study landmark 107 outside its 2.40 m square and constrains it on request",
+                   Scalar, float, double) {
+  const double tol = sizeof(Scalar) >= 8 ? 1e-6 : 1e-3;
+  comap::SharedMap<Scalar> map = studyExperiment1<Scalar>();
+  comap::SharedMapOptions<Scalar> options;
+
+  SUBCASE("no area: nothing checked, nothing changed") {
+    map.solve(options);
+    const auto& landmark = unknownById(map, 107);
+    CHECK(test::errorOf(landmark.area_check) == comap::Error::kEmptyInput);
+    CHECK_FALSE(landmark.constrained);
+    CHECK(landmark.p_map.x() == doctest::Approx(-0.17).epsilon(tol));
+    CHECK(landmark.unconstrained_p_map == landmark.p_map);
+    CHECK(landmark.unconstrained_covariance == landmark.covariance);
+  }
+
+  auto square = comap::makeArea<Scalar>({point<Scalar>(0, 0), point<Scalar>(2.4, 0), point<Scalar>(2.4, 2.4),
+                                         point<Scalar>(0, 2.4)});
+  REQUIRE(square);
+  options.area = *square;
+  map.solve(options);
+  const auto reported = unknownById(map, 107);
+  const comap::Matrix2<Scalar> c = reported.covariance;
+  REQUIRE(reported.area_check);
+  const double expected_mahalanobis = 0.17 / std::sqrt(double(c(0, 0)));  // nearest: edge x = 0
+  CAPTURE(expected_mahalanobis);
+
+  SUBCASE("kReport: 107 is outside by 0.17 m, with its Mahalanobis distance and probability") {
+    CHECK(reported.area_check->outside);
+    CHECK(reported.area_check->signed_distance == doctest::Approx(0.17).epsilon(tol));
+    CHECK(reported.area_check->signed_mahalanobis == doctest::Approx(expected_mahalanobis).epsilon(tol));
+    CHECK(reported.area_check->probability_outside ==
+          doctest::Approx(standardNormalCdf(expected_mahalanobis)).epsilon(tol));
+    CHECK(reported.area_check->probability_outside > Scalar(0.5));
+    CHECK_FALSE(reported.constrained);
+    CHECK(reported.p_map.x() == doctest::Approx(-0.17).epsilon(tol));
+    CHECK(reported.p_map.y() == doctest::Approx(0.94).epsilon(tol));
+    // 114 is outside too, 0.09 m beyond x = 2.40; 84 at (1.08, 0.92) is inside, 0.92 from y = 0.
+    const auto& landmark_114 = unknownById(map, 114);
+    REQUIRE(landmark_114.area_check);
+    CHECK(landmark_114.area_check->outside);
+    CHECK(landmark_114.area_check->signed_distance == doctest::Approx(0.09).epsilon(tol));
+    const auto& landmark_84 = unknownById(map, 84);
+    REQUIRE(landmark_84.area_check);
+    CHECK_FALSE(landmark_84.area_check->outside);
+    CHECK(landmark_84.area_check->signed_distance == doctest::Approx(-0.92).epsilon(tol));
+  }
+
+  SUBCASE("kConstrain: 107 lands on x = 0, its x variance collapsed, the original kept") {
+    options.area_policy = comap::AreaPolicy::kConstrain;
+    map.solve(options);
+    const auto& landmark = unknownById(map, 107);
+    CHECK(landmark.constrained);
+    REQUIRE(landmark.area_check);
+    CHECK(landmark.area_check->outside);  // the check describes the original estimate
+    CHECK(landmark.area_check->signed_distance == doctest::Approx(0.17).epsilon(tol));
+    CHECK(std::abs(landmark.p_map.x()) <= Scalar(tol));
+    // On x = 0: y = m_y + C_xy / C_xx * 0.17 (the conditional mean), C' = C - C e_x e_x^T C / C_xx.
+    CHECK(landmark.p_map.y() == doctest::Approx(0.94 + 0.17 * double(c(0, 1)) / double(c(0, 0))).epsilon(tol));
+    CHECK(landmark.covariance(0, 0) < c(0, 0));
+    CHECK(std::abs(landmark.covariance(0, 0)) <= Scalar(tol) * c(0, 0));
+    CHECK(landmark.covariance(1, 1) ==
+          doctest::Approx(double(c(1, 1)) - double(c(0, 1)) * double(c(0, 1)) / double(c(0, 0))).epsilon(tol));
+    CHECK(landmark.unconstrained_p_map == reported.p_map);
+    CHECK(landmark.unconstrained_covariance == reported.covariance);
+    CHECK(unknownById(map, 114).constrained);
+    CHECK(std::abs(unknownById(map, 114).p_map.x() - Scalar(2.4)) <= Scalar(tol));
+    CHECK_FALSE(unknownById(map, 84).constrained);
+    CHECK(unknownById(map, 84).p_map == unknownById(map, 84).unconstrained_p_map);
+  }
 }
 }

@@ -2,6 +2,7 @@
 /// SharedMap: known landmarks, the robots that observed them, and the unknown landmarks they mapped.
 #pragma once
 
+#include <comap/area.hpp>
 #include <comap/correspondence.hpp>
 #include <comap/known_landmarks.hpp>
 #include <comap/ml_pose_solver.hpp>
@@ -16,6 +17,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <string>
 #include <unordered_set>
 #include <vector>
@@ -41,6 +43,12 @@ constexpr const char* toString(PoseSolver solver) noexcept {
   return "unknown";
 }
 
+/// What SharedMap::solve() does with an unknown landmark whose estimate falls outside the area.
+enum class AreaPolicy {
+  kReport,     ///< report it (UnknownLandmarkEstimate::area_check) and keep the estimate (default)
+  kConstrain,  ///< also replace it by Area::constrain()'s, marked `constrained`, the original kept
+};
+
 /// Options of SharedMap::solve().
 template <typename Scalar> struct SharedMapOptions {
   PoseSolver solver = PoseSolver::kMaximumLikelihood;
@@ -50,6 +58,10 @@ template <typename Scalar> struct SharedMapOptions {
   /// Two robots' placements of one unknown id conflict when their squared Mahalanobis distance
   /// (p1 - p2)^T (C1 + C2)^-1 (p1 - p2) exceeds the chi-square (2 dof) quantile of this probability.
   Scalar fusion_gate_probability = Scalar(0.99);
+  /// The region every unknown landmark is known to lie in (e.g. the room's outer walls); none by
+  /// default, and then nothing below changes the estimates.
+  std::optional<Area<Scalar>> area;
+  AreaPolicy area_policy = AreaPolicy::kReport;
 };
 
 /// @brief Localize from correspondences with the solver @p options names.
@@ -76,10 +88,19 @@ template <typename Scalar> struct RobotEntry {
 /// p = (sum C_i^-1)^-1 sum C_i^-1 p_i, covariance (sum C_i^-1)^-1 (robots' errors taken as
 /// independent). When two placements fail the fusion gate they are not averaged: `conflict` is
 /// set and p_map, covariance are the most certain placement's (smallest covariance trace).
+/// With an area in the options, area_check tells whether and how far that estimate is outside;
+/// with AreaPolicy::kConstrain an estimate outside is replaced by the area's most likely point
+/// (`constrained` set; unconstrained_p_map, unconstrained_covariance keep the original).
 template <typename Scalar> struct UnknownLandmarkEstimate {
   LandmarkId id = 0;
   Vector2<Scalar> p_map = Vector2<Scalar>::Zero();
   Matrix2<Scalar> covariance = Matrix2<Scalar>::Zero();
+  /// Area::check() of the unconstrained estimate; kEmptyInput when the options had no area, or
+  /// the check's own error.
+  Result<AreaCheck<Scalar>> area_check = Error::kEmptyInput;
+  bool constrained = false;  ///< p_map, covariance are Area::constrain()'s (rank-1 covariance)
+  Vector2<Scalar> unconstrained_p_map = Vector2<Scalar>::Zero();       ///< the fused estimate, always
+  Matrix2<Scalar> unconstrained_covariance = Matrix2<Scalar>::Zero();  ///< its covariance, always
   bool conflict = false;                           ///< two marks with one id, or a misread
   Scalar max_mahalanobis_squared = Scalar(0);      ///< largest pairwise squared distance found
   std::vector<std::string> robots;                 ///< who saw it, in robot order
@@ -133,6 +154,7 @@ template <typename Scalar> class SharedMap {
     const Scalar gate = chiSquare2Quantile(options.fusion_gate_probability);
     for (auto& [id, entry] : unknown_by_id) {
       fusePlacements(entry, gate);
+      applyArea(entry, options);
       unknown_.push_back(std::move(entry));
     }
     solved_ = true;
@@ -174,6 +196,19 @@ template <typename Scalar> class SharedMap {
     const auto it = std::find_if(robots_.begin(), robots_.end(),
                                  [&](const RobotEntry<Scalar>& robot) { return robot.name == name; });
     return it == robots_.end() ? nullptr : &*it;
+  }
+
+  static void applyArea(UnknownLandmarkEstimate<Scalar>& entry, const SharedMapOptions<Scalar>& options) {
+    entry.unconstrained_p_map = entry.p_map;
+    entry.unconstrained_covariance = entry.covariance;
+    if (!options.area) return;
+    entry.area_check = options.area->check(entry.p_map, entry.covariance);
+    if (options.area_policy != AreaPolicy::kConstrain || !entry.area_check || !entry.area_check->outside) return;
+    const auto constrained = options.area->constrain(entry.p_map, entry.covariance);
+    if (!constrained || !constrained->constrained) return;
+    entry.p_map = constrained->p_map;
+    entry.covariance = constrained->covariance;
+    entry.constrained = true;
   }
 
   static void fusePlacements(UnknownLandmarkEstimate<Scalar>& entry, Scalar gate) {
