@@ -103,7 +103,7 @@ TEST_SUITE("area") {
 TEST_CASE_TEMPLATE("Area of the unit square: contains with its boundary and signed distances", Scalar, float, double) {
   const comap::Area<Scalar> square = unitSquare<Scalar>();
   CHECK(square.edgeCount() == 4);
-  CHECK(square.size() == Scalar(1));
+  CHECK(square.surface() == Scalar(1));
   CHECK(square.contains(point<Scalar>(0.5, 0.5)));
   CHECK(square.contains(point<Scalar>(1, 0.5)));   // on an edge
   CHECK(square.contains(point<Scalar>(0, 0)));     // a vertex
@@ -134,7 +134,7 @@ TEST_CASE_TEMPLATE("Area keeps vertices counter-clockwise and answers alike for 
   auto clockwise = comap::makeArea<Scalar>(
       {point<Scalar>(0, 0), point<Scalar>(0, 1), point<Scalar>(1, 1), point<Scalar>(1, 0)});
   REQUIRE(clockwise);
-  CHECK(clockwise->size() == Scalar(1));
+  CHECK(clockwise->surface() == Scalar(1));
   CHECK(clockwise->vertices()[0] == point<Scalar>(1, 0));  // reversed
   CHECK(clockwise->vertices()[3] == point<Scalar>(0, 0));
   const comap::Area<Scalar> square = unitSquare<Scalar>();
@@ -254,13 +254,19 @@ TEST_CASE_TEMPLATE("Area probability outside is exact for half planes and quadra
   REQUIRE(big);
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(0.01, 0, 0.01);  // sigma 0.1
   const double tol = sizeof(Scalar) >= 8 ? 1e-9 : 1e-5;
-  SUBCASE("on an edge: half the mass is outside") {
-    CHECK(big->check(point<Scalar>(10, 0), covariance)->probability_outside == doctest::Approx(0.5).epsilon(tol));
+  SUBCASE("on an edge: half the mass is outside, and the mean counts as inside") {
+    const auto report = big->check(point<Scalar>(10, 0), covariance);
+    REQUIRE(report);
+    CHECK(report->probability_outside == doctest::Approx(0.5).epsilon(tol));
+    CHECK_FALSE(report->outside);
+    CHECK(report->signed_distance == Scalar(0));
+    CHECK_FALSE(std::signbit(report->signed_distance));
+    CHECK(report->signed_mahalanobis == Scalar(0));
   }
   SUBCASE("on a corner: three quarters") {
     CHECK(big->check(point<Scalar>(0, 0), covariance)->probability_outside == doctest::Approx(0.75).epsilon(tol));
   }
-  SUBCASE("d sigma outside an edge: Phi(d); d sigma inside: 1 - Phi(d)") {
+  SUBCASE("d sigma outside an edge gives Phi(d) and d sigma inside 1 - Phi(d)") {
     for (const double d : {0.5, 1.0, 2.0, 3.0}) {
       CAPTURE(d);
       const auto outside = big->check(point<Scalar>(10, -0.1 * d), covariance);
@@ -279,16 +285,16 @@ TEST_CASE_TEMPLATE("Area probability outside is exact for half planes and quadra
     CHECK(report->probability_outside == doctest::Approx(standardNormalCdf(1.5)).epsilon(tol));
     CHECK(report->signed_mahalanobis == doctest::Approx(1.5).epsilon(tol));
   }
-  SUBCASE("far inside: nothing outside; far outside: everything") {
+  SUBCASE("far inside nothing is outside and far outside everything") {
     CHECK(big->check(point<Scalar>(10, 10), covariance)->probability_outside == Scalar(0));
     CHECK(big->check(point<Scalar>(-10, 10), covariance)->probability_outside == Scalar(1));
   }
 }
 
-TEST_CASE_TEMPLATE("Area of an L shape: contains, distances near the reflex vertex, Mahalanobis choice of edge", Scalar,
+TEST_CASE_TEMPLATE("Area of an L shape: contains and distances near the reflex vertex and the Mahalanobis choice of edge", Scalar,
                    float, double) {
   const comap::Area<Scalar> shape = lShape<Scalar>();
-  CHECK(shape.size() == Scalar(3));
+  CHECK(shape.surface() == Scalar(3));
   CHECK(shape.contains(point<Scalar>(0.5, 1.5)));
   CHECK(shape.contains(point<Scalar>(1.5, 0.5)));
   CHECK(shape.contains(point<Scalar>(1, 1)));        // the reflex vertex
@@ -384,7 +390,7 @@ TEST_CASE_TEMPLATE("makeArea rejects invalid polygons", Scalar, float, double) {
     const auto area = comap::makeArea(Polygon{point<Scalar>(0, 0), point<Scalar>(1, 0), point<Scalar>(2, 0),
                                               point<Scalar>(2, 2), point<Scalar>(0, 2)});
     REQUIRE(area);
-    CHECK(area->size() == Scalar(4));
+    CHECK(area->surface() == Scalar(4));
   }
 }
 

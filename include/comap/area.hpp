@@ -161,8 +161,8 @@ template <typename Scalar> class Area {
     COMAP_ASSERT(i < vertices_.size());
     return {vertices_[i], vertices_[(i + 1) % vertices_.size()]};
   }
-  /// Shoelace area (1/2) sum x_i y_(i+1) - x_(i+1) y_i [m^2], > 0.
-  Scalar size() const { return area_; }
+  /// The enclosed surface, by the shoelace formula (1/2) sum x_i y_(i+1) - x_(i+1) y_i [m^2], > 0.
+  Scalar surface() const { return surface_; }
 
   /// @brief Is @p p in the area? The boundary counts as inside (exact orientation tests on the
   /// given coordinates); non-zero winding number otherwise. False for a non-finite point.
@@ -203,7 +203,7 @@ template <typename Scalar> class Area {
   Result<Scalar> signedDistance(const Vector2<Scalar>& p) const {
     const auto nearest = nearestBoundaryPoint(p);
     if (!nearest) return nearest.error();
-    return contains(p) ? -nearest->distance : nearest->distance;
+    return contains(p) ? Scalar(0) - nearest->distance : nearest->distance;
   }
 
   /// @brief The boundary point nearest to the mean @p m in Mahalanobis distance
@@ -233,9 +233,9 @@ template <typename Scalar> class Area {
     const BoundaryPoint<Scalar> mahalanobis = nearestWhitened(*whitened).first;
     AreaCheck<Scalar> result;
     result.outside = !contains(m);
-    const Scalar sign = result.outside ? Scalar(1) : Scalar(-1);
-    result.signed_distance = sign * euclidean->distance;
-    result.signed_mahalanobis = sign * mahalanobis.distance;
+    // 0 - d, not -d: a mean on the boundary gets +0, not -0.
+    result.signed_distance = result.outside ? euclidean->distance : Scalar(0) - euclidean->distance;
+    result.signed_mahalanobis = result.outside ? mahalanobis.distance : Scalar(0) - mahalanobis.distance;
     double mass_inside = 0.0;
     const auto& w = whitened->vertices;
     for (std::size_t i = 0; i < w.size(); ++i) {
@@ -246,6 +246,8 @@ template <typename Scalar> class Area {
   }
 
   /// @brief The most likely point of the area for N(m, C) and its covariance there.
+  /// @note The point is on the boundary up to rounding (exactly for axis-parallel edges), so
+  /// contains() may say false for it on a slanted edge.
   /// Inside (or on the boundary): m and C unchanged, constrained = false. Outside: the point p* of
   /// nearestBoundaryPointMahalanobis(); the active constraint is the line through p* tangent to the
   /// Mahalanobis ellipse there, normal n = C^-1 (m - p*) (the edge's own normal when p* is inside
@@ -276,7 +278,7 @@ template <typename Scalar> class Area {
  private:
   friend Result<Area<Scalar>> makeArea<Scalar>(const Polygon2<Scalar>& polygon);
 
-  Area(Polygon2<Scalar> vertices, Scalar area) : vertices_(std::move(vertices)), area_(area) {}
+  Area(Polygon2<Scalar> vertices, Scalar surface) : vertices_(std::move(vertices)), surface_(surface) {}
 
   /// The polygon in whitened coordinates w = L^-1 (v - m), C = L L^T (in double).
   struct Whitened {
@@ -325,7 +327,7 @@ template <typename Scalar> class Area {
   }
 
   Polygon2<Scalar> vertices_;
-  Scalar area_ = Scalar(0);
+  Scalar surface_ = Scalar(0);
 };
 
 /// @brief Validate @p polygon and build the Area it bounds (vertices in order, either orientation,
