@@ -26,6 +26,7 @@ constexpr comap::Error kAllErrors[] = {
     comap::Error::kUnknownRobot,      comap::Error::kRobotNotLocalized,   comap::Error::kIoError,
     comap::Error::kMalformedInput,
     comap::Error::kInvalidGrid,
+    comap::Error::kInvalidPolygon,
 };
 
 /// An error type other than comap::Error, as a parser's.

@@ -35,6 +35,7 @@ enum class Error {
   kIoError,               ///< a file could not be written or renamed into place
   kMalformedInput,        ///< input without the documented layout: a CSV row or an SDK value of the wrong shape
   kInvalidGrid,           ///< a grid with a non-positive cell size or a value count unlike columns x rows
+  kInvalidPolygon,        ///< a polygon with fewer than 3 vertices, zero area, repeated vertices or self-intersections
 };
 
 /// @return a short English description of @p error, naming the problem.
@@ -61,6 +62,7 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kIoError: return "file could not be written";
     case Error::kMalformedInput: return "input does not have the documented layout";
     case Error::kInvalidGrid: return "grid cell size must be positive and values must number columns x rows";
+    case Error::kInvalidPolygon: return "polygon needs 3 or more distinct vertices, non-zero area and no self-intersection";
   }
   return "unknown error";
 }
