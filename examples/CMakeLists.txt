@@ -92,7 +92,7 @@ add_test(NAME comap_experiments_run COMMAND comap-experiments --trials 20)
 add_test(NAME comap_experiments_csv
   COMMAND comap-experiments --trials 5 --format csv --scenario "${CMAKE_CURRENT_SOURCE_DIR}/scenarios/study_exp2.csv")
 set_tests_properties(comap_experiments_csv PROPERTIES
-  PASS_REGULAR_EXPRESSION "^scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m\n\"study_exp2\",pairwise,5,")
+  PASS_REGULAR_EXPRESSION "^scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m\nstudy_exp2,pairwise,5,")
 add_test(NAME comap_experiments_bad_scenario COMMAND comap-experiments --scenario no-such-file.csv)
 set_tests_properties(comap_experiments_bad_scenario PROPERTIES WILL_FAIL TRUE)
 

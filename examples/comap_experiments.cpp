@@ -2,6 +2,7 @@
 // simulated Naomark sweeps, each trial's detections solved by the study's pairwise method and by
 // comap's maximum-likelihood and misread-proof solvers; the mean absolute errors are printed next
 // to what the study measured on real NAOs (its Table 8).
+#include <comap/io/csv.hpp>
 #include <comap/io/scenario_csv.hpp>
 #include <comap/sim/experiment.hpp>
 #include <comap/sim/scenario.hpp>
@@ -176,7 +177,7 @@ int main(int argc, char** argv) {
     if (arguments->csv) {
       for (std::size_t s = 0; s < errors->size(); ++s) {
         const auto& e = (*errors)[s];
-        std::printf("\"%s\",%s,%d,%.6f,%.6f,%.6f,%.6f\n", name.c_str(), methodName(options.solvers[s]), e.trials, e.all_m,
+        std::printf("%s,%s,%d,%.6f,%.6f,%.6f,%.6f\n", comap::io::quoteCsvField(name).c_str(), methodName(options.solvers[s]), e.trials, e.all_m,
                     e.robot_position_m, e.robot_heading_rad, e.unknown_m);
       }
       continue;

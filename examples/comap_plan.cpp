@@ -34,7 +34,7 @@ constexpr const char* kUsage =
     "\n"
     "Sensor model: 0.155 m Naomarks, half a QVGA pixel (1.66 mrad) of noise on alpha, beta and\n"
     "sizeX, detected from 14 to 160 px and up to 60 deg of tilt. Exit status: 0 written, 2 bad\n"
-    "arguments or scenario, 1 the file could not be written.\n";
+    "arguments or scenario, 3 the file could not be written.\n";
 
 struct Arguments {
   std::string scenario;
@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
   svg.value_decimals = 3;
   if (const comap::Status written = comap::io::writeHeatMapSvgFile(*grid, arguments->out, overlay, svg); !written) {
     std::fprintf(stderr, "comap-plan: %s: %s\n", arguments->out.c_str(), comap::toString(written.error()));
-    return 1;
+    return 3;
   }
   std::printf("heat map written to %s\n", arguments->out.c_str());
   return 0;

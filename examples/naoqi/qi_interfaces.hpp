@@ -60,8 +60,15 @@ class QiLandmarkMemory {
     }
   }
 
+  /// Stops the extractor even when disconnecting the signal throws, then rethrows.
   void unsubscribe(const std::string& subscriber) {
-    event_.disconnect(link_);
+    try {
+      event_.disconnect(link_);
+    } catch (...) {
+      event_ = qi::AnyObject();
+      landmark_detection_.call<void>("unsubscribe", subscriber);
+      throw;
+    }
     event_ = qi::AnyObject();  // the signal dies with its subscriber object
     landmark_detection_.call<void>("unsubscribe", subscriber);
   }

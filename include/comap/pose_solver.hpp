@@ -92,7 +92,7 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   if (!(length > 0.0)) return Error::kDegenerateGeometry;
   const double inv_spread = 1.0 / spread_robot;
   const double max_sigma = static_cast<double>(gate.max_heading_sigma);
-  if (!(inv_spread <= max_sigma * max_sigma)) return Error::kDegenerateGeometry;
+  if (!(max_sigma >= 0.0 && inv_spread <= max_sigma * max_sigma)) return Error::kDegenerateGeometry;
   const double inv_length = 1.0 / length;
   const double c = dot * inv_length;  // cos and sin of the heading, without trigonometry
   const double s = cross * inv_length;

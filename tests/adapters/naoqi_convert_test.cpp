@@ -91,6 +91,8 @@ std::vector<BadValue> badValues() {
        "LandmarkDetected[0][1]: expected whole microseconds in [0, 999999], got 1000000"},
       {"negative seconds", FakeValue{FakeValue{-1, 0}, FakeValue::list({})}, Error::kMalformedInput,
        "LandmarkDetected[0][0]: expected whole seconds >= 0, got -1"},
+      {"ShapeInfo[0] neither 0 nor 1", landmarkValue({markInfo({2, -0.0563, 0.1054, 0.1262, 0.1262, 6}, 64)}),
+       Error::kMalformedInput, "LandmarkDetected[1][0][0][0]: expected 0 (NAOqi 1.x) or 1 (2.x), got 2"},
       {"an accessor that throws", FakeValue{FakeValue{1507108853, 407227}, FakeValue(FakeValue::Throwing{})},
        Error::kMalformedInput, "LandmarkDetected: the value's accessor threw: fake accessor failure"},
   };
@@ -240,6 +242,19 @@ TEST_CASE_TEMPLATE("parseLandmarkDetected names the path and the problem of each
     CHECK(comap::test::errorOf(image) == bad.error);
     CHECK(image.error().message == bad.message);
   }
+}
+
+TEST_CASE("parseLandmarkDetected refuses numbers a float cannot hold instead of returning inf") {
+  const auto huge_heading = landmarkValue({markInfo({1, -0.0563, 0.1054, 0.1262, 0.1262, 1e39}, 64)});
+  const auto as_float = comap::naoqi::parseLandmarkDetected<float>(huge_heading);
+  REQUIRE_FALSE(as_float);
+  CHECK(comap::test::errorOf(as_float) == Error::kNonFiniteInput);
+  CHECK(as_float.error().message == "LandmarkDetected[1][0][0][5]: 1e+39 does not fit the scalar type");
+  CHECK(comap::naoqi::parseLandmarkDetected<double>(huge_heading));
+  const auto huge_camera = landmarkValue({markInfo(realShapeInfo(), 64)}, {0.0062, 1e40, 0.5384, 0.0, 0.0, 0.0});
+  const auto camera = comap::naoqi::parseLandmarkDetected<float>(huge_camera);
+  REQUIRE_FALSE(camera);
+  CHECK(camera.error().message == "LandmarkDetected[3][1]: 1e+40 does not fit the scalar type");
 }
 
 TEST_CASE("parseLandmarkDetected uses the given key in its messages") {

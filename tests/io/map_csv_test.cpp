@@ -94,14 +94,15 @@ const char* const kSmallMapCsv =
 }  // namespace
 
 TEST_SUITE("io/map_csv") {
-TEST_CASE("csvField quotes only fields with a comma, a quote or a line break") {
-  CHECK(comap::io::csvField("bluenao") == "bluenao");
-  CHECK(comap::io::csvField("") == "");
-  CHECK(comap::io::csvField("red,nao") == "\"red,nao\"");
-  CHECK(comap::io::csvField("say \"hi\"") == "\"say \"\"hi\"\"\"");
-  CHECK(comap::io::csvField("red,nao \"2\"") == "\"red,nao \"\"2\"\"\"");
-  CHECK(comap::io::csvField("two\nlines") == "\"two\nlines\"");
-  CHECK(comap::io::csvField("carriage\rreturn") == "\"carriage\rreturn\"");
+TEST_CASE("quoteCsvField quotes fields with a comma, a quote, a line break or outer blanks") {
+  CHECK(comap::io::quoteCsvField("bluenao") == "bluenao");
+  CHECK(comap::io::quoteCsvField("") == "");
+  CHECK(comap::io::quoteCsvField("red,nao") == "\"red,nao\"");
+  CHECK(comap::io::quoteCsvField("say \"hi\"") == "\"say \"\"hi\"\"\"");
+  CHECK(comap::io::quoteCsvField("red,nao \"2\"") == "\"red,nao \"\"2\"\"\"");
+  CHECK(comap::io::quoteCsvField("two\nlines") == "\"two\nlines\"");
+  CHECK(comap::io::quoteCsvField("carriage\rreturn") == "\"carriage\rreturn\"");
+  CHECK(comap::io::quoteCsvField(" nao") == "\" nao\"");  // read back untrimmed
 }
 
 TEST_CASE_TEMPLATE("mapCsvString writes a small noise-free map byte for byte", Scalar, float, double) {

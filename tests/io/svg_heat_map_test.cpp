@@ -98,6 +98,24 @@ TEST_CASE_TEMPLATE("a given colour range clamps the cells beyond it and says so"
   CHECK(svg->find(">bottom: &lt;= 1</text>") != std::string::npos);
 }
 
+TEST_CASE_TEMPLATE("one colour end set beyond the data collapses the range onto it", Scalar, float, double) {
+  io::HeatMapOptions options = fixedOptions();
+  options.colour_min = 10.0;  // above every value (0 to 4): every cell takes the one colour of a flat range
+  const auto above = io::heatMapSvgString(smallGrid<Scalar>(), io::HeatMapOverlay<Scalar>{}, options);
+  REQUIRE(above);
+  const auto cells = test::ofClass(test::svgElements(*above), "cell");
+  REQUIRE(cells.size() == 6);
+  for (const auto& cell : cells) {
+    if (cell.get("fill") != io::kHeatMapMissingColour) CHECK(cell.get("fill") == cells[0].get("fill"));
+  }
+  options.colour_min = std::numeric_limits<double>::quiet_NaN();
+  options.colour_max = -1.0;  // below every value
+  CHECK(io::heatMapSvgString(smallGrid<Scalar>(), io::HeatMapOverlay<Scalar>{}, options));
+  options.colour_min = 2.0;  // both set, inverted: the caller's mistake, reported
+  CHECK(test::errorOf(io::heatMapSvgString(smallGrid<Scalar>(), io::HeatMapOverlay<Scalar>{}, options)) ==
+        comap::Error::kInvalidGrid);
+}
+
 TEST_CASE_TEMPLATE("the overlay draws walls, landmarks and robots over the cells", Scalar, float, double) {
   io::HeatMapOverlay<Scalar> overlay;
   overlay.walls = {{comap::Vector2<Scalar>(Scalar(1), Scalar(2)), comap::Vector2<Scalar>(Scalar(2.5), Scalar(2))}};

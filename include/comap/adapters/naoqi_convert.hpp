@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <exception>
+#include <limits>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -136,6 +137,14 @@ inline Result<Timestamp, ValueError> toTimestamp(const std::array<double, 2>& nu
   return Timestamp{*seconds, *microseconds};
 }
 
+/// The first element of @p numbers (index into @p path) that the Scalar type cannot hold, or N.
+template <typename Scalar, std::size_t N> std::size_t firstBeyondScalar(const std::array<double, N>& numbers) {
+  for (std::size_t i = 0; i < N; ++i) {
+    if (!(std::abs(numbers[i]) <= static_cast<double>(std::numeric_limits<Scalar>::max()))) return i;
+  }
+  return N;
+}
+
 template <typename Scalar> Isometry3<Scalar> toTransform(const std::array<double, 6>& p) {
   return transformFromPosition6D(Scalar(p[0]), Scalar(p[1]), Scalar(p[2]), Scalar(p[3]), Scalar(p[4]), Scalar(p[5]));
 }
@@ -166,6 +175,14 @@ Result<MarkDetection<Scalar>, ValueError> parseMarkInfo(const Value& value, cons
       return ValueError{Error::kAngleOutOfRange, indexed(shape_path, i) + ": " + size_names[i - 3] +
                                                      " must lie in (0, pi), got " + formatNumber(s[i])};
     }
+  }
+  if (firstBeyondScalar<Scalar>(s) != s.size()) {
+    return ValueError{Error::kNonFiniteInput, indexed(shape_path, firstBeyondScalar<Scalar>(s)) + ": " +
+                                                  formatNumber(s[firstBeyondScalar<Scalar>(s)]) +
+                                                  " does not fit the scalar type"};
+  }
+  if (!(s[0] == 0.0 || s[0] == 1.0)) {
+    return malformed(indexed(shape_path, 0), "expected 0 (NAOqi 1.x) or 1 (2.x), got " + formatNumber(s[0]));
   }
   const auto id = toInteger((*extra)[0], 0.0, 9.2e18, indexed(indexed(path, 1), 0), "a mark id, an integer >= 0");
   if (!id) return id.error();
@@ -204,6 +221,13 @@ Result<LandmarkImage<Scalar>, ValueError> parseLandmarkDetectedUnguarded(const V
     const ValueKind name_kind = kindOf(name);
     if (name_kind != ValueKind::kString) {
       return malformed(indexed(key, 4), std::string("expected a string, got ") + describeKind(name_kind));
+    }
+    for (const std::size_t index : {std::size_t(2), std::size_t(3)}) {
+      const auto& pose = index == 2 ? *torso : *robot;
+      if (const std::size_t bad = firstBeyondScalar<Scalar>(pose); bad != pose.size()) {
+        return ValueError{Error::kNonFiniteInput, indexed(indexed(key, index), bad) + ": " + formatNumber(pose[bad]) +
+                                                      " does not fit the scalar type"};
+      }
     }
     image.camera_name = ValueTraits<std::decay_t<decltype(name)>>::text(name);
     image.T_torso_camera = toTransform<Scalar>(*torso);

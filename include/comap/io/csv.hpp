@@ -232,10 +232,11 @@ template <typename Scalar> std::string shortestNumberText(Scalar value) {
 }
 
 /// @brief @p text as a field splitCsvLine() reads back unchanged: in quotes, with quotes doubled,
-/// when it holds the delimiter ',' or a quote or starts or ends with a blank; else as it is.
+/// when it holds the delimiter ',', a quote or a line break (RFC 4180; splitCsvLine reads one line, so
+/// such a field does not read back) or starts or ends with a blank; else as it is.
 inline std::string quoteCsvField(const std::string& text) {
   const bool padded = !text.empty() && (detail::isBlank(text.front()) || detail::isBlank(text.back()));
-  if (!padded && text.find_first_of(",\"") == std::string::npos) return text;
+  if (!padded && text.find_first_of(",\"\r\n") == std::string::npos) return text;
   std::string quoted = "\"";
   for (const char ch : text) {
     if (ch == '"') quoted += '"';

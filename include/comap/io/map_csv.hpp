@@ -2,6 +2,7 @@
 /// The study's map CSV (Type,ID,X,Y,Orientation; optional sigma columns): to a stream, a string or a file written whole.
 #pragma once
 
+#include <comap/io/csv.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/result.hpp>
 #include <comap/shared_map.hpp>
@@ -24,17 +25,6 @@ struct MapCsvOptions {
   /// landmark's orientation).
   bool with_std = false;
 };
-
-/// @brief A CSV field as RFC 4180 wants it: quoted, with quotes doubled, if it holds , " or a newline.
-inline std::string csvField(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (const char ch : text) {
-    if (ch == '"') quoted += '"';
-    quoted += ch;
-  }
-  return quoted + '"';
-}
 
 namespace detail {
 /// @p value with -0 after rounding to @p precision digits turned into 0, so no "-0.000" is written.
@@ -61,7 +51,7 @@ void writeMapCsv(const SharedMap<Scalar>& map, std::ostream& out, const MapCsvOp
   for (const auto& robot : map.robots()) {
     if (!robot.estimate) continue;
     const Pose2<Scalar>& pose = robot.estimate->T_map_robot;
-    text << "Robot," << csvField(robot.name) << ',' << number(pose.x) << ',' << number(pose.y) << ','
+    text << "Robot," << quoteCsvField(robot.name) << ',' << number(pose.x) << ',' << number(pose.y) << ','
          << number(pose.heading);
     if (options.with_std) {
       const Matrix3<Scalar>& covariance = robot.estimate->cov_pose;

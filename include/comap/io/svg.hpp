@@ -3,6 +3,8 @@
 /// map-to-picture transform, a document builder and a label placer.
 #pragma once
 
+#include <comap/angles.hpp>
+
 #include <comap/result.hpp>
 
 #include <algorithm>
@@ -135,7 +137,7 @@ struct SvgFrame {
   double width() const { return (bounds.max_x - bounds.min_x) * pixels_per_metre; }
   double height() const { return (bounds.max_y - bounds.min_y) * pixels_per_metre; }
   /// Picture angle [deg, clockwise as SVG rotate()] of a map direction at @p heading [rad, ccw].
-  static double rotationDegrees(double heading) { return -heading * 180.0 / 3.14159265358979323846; }
+  static double rotationDegrees(double heading) { return -heading * 180.0 / pi<double>; }
 };
 
 /// @brief Bounds grown by @p margin [m] on every side; an empty box becomes [0, 1] x [0, 1] first,

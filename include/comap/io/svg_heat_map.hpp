@@ -100,9 +100,14 @@ Result<std::string> heatMapSvgString(const HeatMapGrid<Scalar>& grid, const Heat
   }
   COMAP_ASSERT(std::isnan(options.colour_min) || std::isfinite(options.colour_min));
   COMAP_ASSERT(std::isnan(options.colour_max) || std::isfinite(options.colour_max));
-  const double colour_min = std::isnan(options.colour_min) ? (any_value ? low : 0.0) : options.colour_min;
+  double colour_min = std::isnan(options.colour_min) ? (any_value ? low : 0.0) : options.colour_min;
   double colour_max = std::isnan(options.colour_max) ? (any_value ? high : 1.0) : options.colour_max;
-  COMAP_ASSERT(colour_max >= colour_min);
+  if (colour_max < colour_min) {
+    // One end set beyond the data's other end: the range collapses onto the end that was set.
+    if (!std::isnan(options.colour_min) && !std::isnan(options.colour_max)) return Error::kInvalidGrid;
+    if (std::isnan(options.colour_max)) colour_max = colour_min;
+    else colour_min = colour_max;
+  }
   const bool flat = colour_max - colour_min <= 1e-12 * std::max(1.0, std::abs(colour_max));
   if (flat) colour_max = colour_min + 1.0;
   const auto colourOf = [&](double value) {

@@ -97,7 +97,7 @@ template <typename Scalar> void addErrors(const SharedMap<Scalar>& map, const Sc
 }  // namespace detail
 
 /// @brief Runs @p options.trials simulated mapping runs of @p scenario: each trial every robot
-/// sweeps once (observeBySweeps among the scenario's walls, one seeded generator for the whole
+/// makes its head sweeps (observeBySweeps among the scenario's walls, one seeded generator for the whole
 /// experiment), and the same fused detections are solved by every solver in options.solvers; the
 /// errors against the scenario's truth are averaged per solver, as the study's Table 8.
 /// @return one MappingErrors per solver, in options.solvers order; kEmptyInput for no trials,
