@@ -44,7 +44,7 @@ template <typename Scalar> struct ScenarioCsvOptions {
 template <typename Scalar>
 Result<sim::Scenario<Scalar>, ParseError> readScenarioCsv(std::istream& in, const std::string& name,
                                                           const ScenarioCsvOptions<Scalar>& options = {}) {
-  static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
+  static_assert(comap::detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
   auto table = readCsv(in, name);
   if (!table) return table.error();
   if (table->header.size() == 0 || table->header[0] != "Type") {
