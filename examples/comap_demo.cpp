@@ -27,6 +27,9 @@ struct ErrorSums {
   int all_count = 0, robot_count = 0, unknown_count = 0;
 };
 
+/// @p value as the table prints it (2 decimals), with -0.00 shown as 0.00.
+double shown(double value) { return std::abs(value) < 0.005 ? 0.0 : value; }
+
 /// The estimate of unknown mark @p id in @p map, or nullptr.
 const comap::UnknownLandmarkEstimate<double>* findUnknown(const comap::SharedMap<double>& map, comap::LandmarkId id) {
   const auto& estimates = map.unknownLandmarks();
@@ -82,7 +85,7 @@ int main() {
       sums[m].headings += std::abs(comap::wrapAngle(pose.heading - truth.heading));
       ++sums[m].robot_count;
       ++sums[m].all_count;
-      std::printf(" %6.2f %6.2f %8.2f %7.3f |", pose.x, pose.y, pose.heading, error);
+      std::printf(" %6.2f %6.2f %8.2f %7.3f |", shown(pose.x), shown(pose.y), shown(pose.heading), error);
     }
     std::printf("\n");
   }
@@ -101,7 +104,7 @@ int main() {
       sums[m].all += error;
       ++sums[m].unknown_count;
       ++sums[m].all_count;
-      std::printf(" %6.2f %6.2f %8s %7.3f |", found->p_map.x(), found->p_map.y(), found->conflict ? "conflict" : "",
+      std::printf(" %6.2f %6.2f %8s %7.3f |", shown(found->p_map.x()), shown(found->p_map.y()), found->conflict ? "conflict" : "",
                   error);
     }
     std::printf("\n");
