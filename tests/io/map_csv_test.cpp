@@ -2,6 +2,7 @@
 
 #include "support/error_checks.hpp"
 #include "support/map_fixtures.hpp"
+#include "support/temporary_folder.hpp"
 
 #include <doctest/doctest.h>
 
@@ -17,38 +18,6 @@
 namespace test = comap::test;
 
 namespace {
-
-/// A fresh, uniquely named folder under the system temporary directory, removed with its contents.
-class TemporaryFolder {
- public:
-  TemporaryFolder() {
-    std::random_device entropy;
-    for (int attempt = 0; attempt < 100 && path_.empty(); ++attempt) {
-      const std::filesystem::path candidate = std::filesystem::temp_directory_path() /
-                                              ("comap_map_csv_test_" + std::to_string(entropy()) + "_" +
-                                               std::to_string(entropy()));
-      std::error_code error;
-      if (std::filesystem::create_directory(candidate, error)) path_ = candidate;
-    }
-    REQUIRE_FALSE(path_.empty());
-  }
-  ~TemporaryFolder() {
-    std::error_code error;
-    std::filesystem::remove_all(path_, error);
-  }
-  TemporaryFolder(const TemporaryFolder&) = delete;
-  TemporaryFolder& operator=(const TemporaryFolder&) = delete;
-
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
-std::string readFile(const std::filesystem::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
-}
 
 template <typename Scalar> comap::Vector2<Scalar> point(double x, double y) {
   return {static_cast<Scalar>(x), static_cast<Scalar>(y)};
@@ -165,15 +134,15 @@ TEST_CASE_TEMPLATE("with_std adds the standard deviations of a hand-worked map",
 }
 
 TEST_CASE_TEMPLATE("writeMapCsvFile writes the file whole and leaves no temporary behind", Scalar, float, double) {
-  const TemporaryFolder folder;
+  const test::TemporaryFolder folder;
   const comap::SharedMap<Scalar> map = smallMap<Scalar>();
   const std::filesystem::path path = folder.path() / "map.csv";
   const std::filesystem::path temporary = folder.path() / "map.csv.tmp";
 
   SUBCASE("a new file") {
     REQUIRE(comap::io::writeMapCsvFile(map, path.string()));
-    CHECK(readFile(path) == comap::io::mapCsvString(map));
-    CHECK(readFile(path) == kSmallMapCsv);
+    CHECK(test::readFile(path) == comap::io::mapCsvString(map));
+    CHECK(test::readFile(path) == kSmallMapCsv);
     CHECK_FALSE(std::filesystem::exists(temporary));
   }
   SUBCASE("over an existing file") {
@@ -182,7 +151,7 @@ TEST_CASE_TEMPLATE("writeMapCsvFile writes the file whole and leaves no temporar
       old << "stale content that is longer than nothing\n";
     }
     REQUIRE(comap::io::writeMapCsvFile(map, path.string()));
-    CHECK(readFile(path) == kSmallMapCsv);
+    CHECK(test::readFile(path) == kSmallMapCsv);
     CHECK_FALSE(std::filesystem::exists(temporary));
   }
   SUBCASE("kIoError") {

@@ -3,6 +3,7 @@
 #include "support/error_checks.hpp"
 #include "support/map_fixtures.hpp"
 #include "support/svg_parse.hpp"
+#include "support/temporary_folder.hpp"
 
 #include <doctest/doctest.h>
 
@@ -63,36 +64,6 @@ io::MapSvgOptions fixedOptions() {
   options.margin_m = 0.5;
   return options;
 }
-
-std::string readFile(const std::filesystem::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
-}
-
-/// A fresh folder under the system temporary directory, removed with its contents.
-class TemporaryFolder {
- public:
-  TemporaryFolder() {
-    std::random_device entropy;
-    for (int attempt = 0; attempt < 100 && path_.empty(); ++attempt) {
-      const auto candidate = std::filesystem::temp_directory_path() /
-                             ("comap_svg_map_test_" + std::to_string(entropy()) + "_" + std::to_string(entropy()));
-      std::error_code error;
-      if (std::filesystem::create_directory(candidate, error)) path_ = candidate;
-    }
-    REQUIRE_FALSE(path_.empty());
-  }
-  ~TemporaryFolder() {
-    std::error_code error;
-    std::filesystem::remove_all(path_, error);
-  }
-  TemporaryFolder(const TemporaryFolder&) = delete;
-  TemporaryFolder& operator=(const TemporaryFolder&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 }  // namespace
 
@@ -301,7 +272,7 @@ TEST_CASE_TEMPLATE("non-finite scene values are reported and nothing is written"
   std::ostringstream stream;
   CHECK(test::errorOf(io::writeMapSvg(map, stream, scene)) == comap::Error::kNonFiniteInput);
   CHECK(stream.str().empty());
-  TemporaryFolder folder;
+  test::TemporaryFolder folder;
   const auto path = folder.path() / "map.svg";
   CHECK(test::errorOf(io::writeMapSvgFile(map, path.string(), scene)) == comap::Error::kNonFiniteInput);
   CHECK_FALSE(std::filesystem::exists(path));
@@ -310,7 +281,7 @@ TEST_CASE_TEMPLATE("non-finite scene values are reported and nothing is written"
 
 TEST_CASE_TEMPLATE("writeMapSvgFile writes the string whole and reports an unwritable path", Scalar, float, double) {
   const comap::SharedMap<Scalar> map = smallMap<Scalar>();
-  TemporaryFolder folder;
+  test::TemporaryFolder folder;
   const auto path = folder.path() / "map.svg";
   {
     std::ofstream old(path);
@@ -319,7 +290,7 @@ TEST_CASE_TEMPLATE("writeMapSvgFile writes the string whole and reports an unwri
   REQUIRE(io::writeMapSvgFile(map, path.string()));
   const auto expected = io::mapSvgString(map);
   REQUIRE(expected);
-  CHECK(readFile(path) == *expected);
+  CHECK(test::readFile(path) == *expected);
   CHECK_FALSE(std::filesystem::exists(path.string() + ".tmp"));
   std::ostringstream stream;
   REQUIRE(io::writeMapSvg(map, stream));
