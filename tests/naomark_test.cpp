@@ -3,6 +3,7 @@
 #include "support/checks.hpp"
 #include "support/error_checks.hpp"
 #include "support/geometry_oracles.hpp"
+#include "support/map_fixtures.hpp"
 #include "support/random.hpp"
 
 #include <doctest/doctest.h>
@@ -112,7 +113,7 @@ TEST_CASE_TEMPLATE("observeNaomark covariance is J diag(sigma^2) J^T with J from
     const Eigen::Isometry3d T_robot_camera = detection.T_robot_camera.template cast<double>();
     const Eigen::Vector3d angles(static_cast<double>(detection.alpha), static_cast<double>(detection.beta),
                                  static_cast<double>(detection.size_x));
-    const Eigen::Matrix<double, 2, 3> jacobian = comap::test::numericalJacobian<3>(
+    const Eigen::Matrix<double, 2, 3> jacobian = comap::test::numericalJacobian<2, 3>(
         [&](const Eigen::Vector3d& x) { return positionOf(T_robot_camera, x); }, angles, 1e-6);
     const Eigen::Matrix2d expected = jacobian * variances.asDiagonal() * jacobian.transpose();
     const Eigen::Matrix2d actual = observation->covariance.template cast<double>();

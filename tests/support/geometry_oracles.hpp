@@ -6,7 +6,6 @@
 #include <comap/types.hpp>
 
 #include <cmath>
-#include <functional>
 
 namespace comap::test {
 
@@ -60,22 +59,6 @@ Matrix4<Scalar> homogeneous(const Matrix3<Scalar>& rotation, const Vector3<Scala
 /// ALMath Transform(x, y, z): a pure translation as a 4x4 matrix.
 template <typename Scalar> Matrix4<Scalar> translation4(Scalar x, Scalar y, Scalar z) {
   return homogeneous<Scalar>(Matrix3<Scalar>::Identity(), Vector3<Scalar>(x, y, z));
-}
-
-/// Central finite-difference Jacobian (2 x N) of @p f at @p x, step @p step in every coordinate.
-template <int N>
-Eigen::Matrix<double, 2, N> numericalJacobian(
-    const std::function<Eigen::Vector2d(const Eigen::Matrix<double, N, 1>&)>& f,
-    const Eigen::Matrix<double, N, 1>& x, double step) {
-  Eigen::Matrix<double, 2, N> jacobian;
-  for (int i = 0; i < N; ++i) {
-    Eigen::Matrix<double, N, 1> plus = x;
-    Eigen::Matrix<double, N, 1> minus = x;
-    plus(i) += step;
-    minus(i) -= step;
-    jacobian.col(i) = (f(plus) - f(minus)) / (2.0 * step);
-  }
-  return jacobian;
 }
 
 }  // namespace comap::test
