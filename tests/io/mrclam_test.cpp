@@ -129,6 +129,18 @@ TEST_CASE("readMrclamDataset names the file line and column of each problem") {
   }
 }
 
+TEST_CASE("the two splits are complementary and A knows the subjects divisible by 3") {
+  int known_a = 0;
+  for (int subject = 6; subject <= 20; ++subject) {
+    CHECK(comap::io::isKnownInSplit(subject, comap::io::MrclamSplit::kA) != comap::io::isKnownInSplit(subject, comap::io::MrclamSplit::kB));
+    known_a += comap::io::isKnownInSplit(subject, comap::io::MrclamSplit::kA) ? 1 : 0;
+  }
+  CHECK(known_a == 5);  // 6, 9, 12, 15, 18: 5 known and 10 unknown, as issue 6 says
+  CHECK(comap::io::isKnownInSplit(9, comap::io::MrclamSplit::kA));
+  CHECK_FALSE(comap::io::isKnownInSplit(10, comap::io::MrclamSplit::kA));
+  CHECK(comap::io::isKnownInSplit(10, comap::io::MrclamSplit::kB));
+}
+
 TEST_CASE("readMrclamDataset reads Dataset 7 as published" * doctest::skip(!fs::exists(fs::path(COMAP_SHARED_DATA_DIR) / "mrclam" / "Dataset7"))) {
   const auto dataset = comap::io::readMrclamDataset((fs::path(COMAP_SHARED_DATA_DIR) / "mrclam" / "Dataset7").string());
   REQUIRE(dataset);

@@ -245,4 +245,13 @@ inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& fo
   return dataset;
 }
 
+/// Which landmarks are known (issue 6's partial knowledge): split A treats the subjects divisible
+/// by 3 as known and the others as unknown; split B the other way round.
+enum class MrclamSplit { kA, kB };
+
+/// @brief Whether landmark @p subject is known in @p split: subject % 3 == 0 for A, != 0 for B.
+constexpr bool isKnownInSplit(int subject, MrclamSplit split) {
+  return (subject % 3 == 0) == (split == MrclamSplit::kA);
+}
+
 }  // namespace comap::io
