@@ -17,6 +17,7 @@
 #include <comap/pose_estimate.hpp>
 #include <comap/pose_solver.hpp>
 #include <comap/projection.hpp>
+#include <comap/range_bearing_noise.hpp>
 #include <comap/relative_position.hpp>
 #include <comap/result.hpp>
 #include <comap/robust_pose_solver.hpp>
