@@ -7,6 +7,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -317,4 +318,91 @@ TEST_CASE_TEMPLATE("SharedMap::whereIs and whereIsRobot answer in the asking rob
   REQUIRE(corner);
   CHECK(test::near(corner->p_robot, comap::Vector2<Scalar>(Scalar(-1.5), Scalar(0.5)), tol));
 }
+}
+
+namespace {
+
+/// Robots r0..r(n-1), each at one of alphaPose/betaPose, seeing all four corners and unknown
+/// landmark 9 at @p truth, except that robots in @p misplaced see it 0.5 m off.
+template <typename Scalar>
+comap::SharedMap<Scalar> mapOfLandmark9(int robots, const std::vector<int>& misplaced, Scalar sigma) {
+  comap::SharedMap<Scalar> map;
+  addSquare(map);
+  const comap::Vector2<Scalar> truth(Scalar(1), Scalar(1.5));
+  for (int r = 0; r < robots; ++r) {
+    const comap::Pose2<Scalar> pose = r % 2 == 0 ? alphaPose<Scalar>() : betaPose<Scalar>();
+    auto observations = observeCorners<Scalar>(pose, {1, 2, 3, 4}, sigma);
+    const bool off = std::find(misplaced.begin(), misplaced.end(), r) != misplaced.end();
+    const comap::Vector2<Scalar> seen = truth + (off ? comap::Vector2<Scalar>(Scalar(0.5), Scalar(0)) : comap::Vector2<Scalar>::Zero());
+    observations.push_back(test::observePoint(pose, 9, seen, sigma));
+    REQUIRE(map.addRobot("r" + std::to_string(r), observations));
+  }
+  return map;
+}
+
+}  // namespace
+
+TEST_CASE_TEMPLATE("a majority of agreeing placements is fused and the odd one listed as an outlier", Scalar, float, double) {
+  auto map = mapOfLandmark9<Scalar>(5, {3}, Scalar(0.01));
+  map.solve();
+  const auto* landmark = findUnknown(map, 9);
+  REQUIRE(landmark != nullptr);
+  CHECK_FALSE(landmark->conflict);
+  REQUIRE(landmark->outliers.size() == 1);
+  CHECK(landmark->outliers[0] == 3);
+  CHECK(test::near(landmark->p_map, comap::Vector2<Scalar>(Scalar(1), Scalar(1.5)), Scalar(sizeof(Scalar) >= 8 ? 1e-6 : 1e-3)));
+  // Fused from 4 placements: below each one's covariance.
+  CHECK(landmark->covariance.trace() < landmark->placements[0].covariance.trace());
+}
+
+TEST_CASE_TEMPLATE("two placements that disagree stay a conflict with the most certain kept", Scalar, float, double) {
+  auto map = mapOfLandmark9<Scalar>(2, {1}, Scalar(0.01));
+  map.solve();
+  const auto* landmark = findUnknown(map, 9);
+  REQUIRE(landmark != nullptr);
+  CHECK(landmark->conflict);
+  CHECK(landmark->outliers.empty());
+  const auto& placements = landmark->placements;
+  const auto& kept = placements[0].covariance.trace() < placements[1].covariance.trace() ? placements[0] : placements[1];
+  CHECK(test::near(landmark->p_map, kept.p_map, Scalar(0)));
+}
+
+TEST_CASE_TEMPLATE("heading jitter widens the pose heading only, not the placements", Scalar, float, double) {
+  auto map = mapOfLandmark9<Scalar>(1, {}, Scalar(0.02));
+  map.solve();
+  const auto plain = *map.robotPose("r0");
+  const auto plain_placement = findUnknown(map, 9)->placements[0];
+  comap::SharedMapOptions<Scalar> options;
+  options.heading_jitter_sigma = Scalar(0.1);
+  map.solve(options);
+  const auto jittered = *map.robotPose("r0");
+  CHECK(jittered.cov_pose(2, 2) == doctest::Approx(plain.cov_pose(2, 2) + 0.01).epsilon(1e-4));
+  CHECK(test::near(jittered.cov_pose.template topLeftCorner<2, 2>().eval(),
+                   plain.cov_pose.template topLeftCorner<2, 2>().eval(), Scalar(0)));
+  CHECK(test::near(findUnknown(map, 9)->placements[0].covariance, plain_placement.covariance, Scalar(0)));
+}
+
+TEST_CASE_TEMPLATE("scale_by_fit widens a pose whose observations disagree, and max_position_sigma refuses it",
+                   Scalar, float, double) {
+  comap::SharedMap<Scalar> map;
+  addSquare(map);
+  const auto pose = alphaPose<Scalar>();
+  auto observations = observeCorners<Scalar>(pose, {1, 2, 3, 4}, Scalar(0.01));
+  observations[0].p_robot.x() += Scalar(0.05);  // 5 sigma off: cost far above its 5 degrees of freedom
+  REQUIRE(map.addRobot("r", observations));
+  comap::SharedMapOptions<Scalar> options;
+  map.solve(options);
+  const auto plain = *map.robotPose("r");
+  const Scalar factor = plain.cost / Scalar(5);
+  REQUIRE(factor > Scalar(1));
+  options.scale_by_fit = true;
+  map.solve(options);
+  const auto scaled = *map.robotPose("r");
+  CHECK(test::near(scaled.cov_pose, (plain.cov_pose * factor).eval(), Scalar(sizeof(Scalar) >= 8 ? 1e-12 : 1e-6) * plain.cov_pose.norm() * factor));
+  options.max_position_sigma = std::sqrt(scaled.cov_pose(0, 0) + scaled.cov_pose(1, 1)) * Scalar(0.99);
+  map.solve(options);
+  CHECK(test::errorOf(map.robotPose("r")) == comap::Error::kDegenerateGeometry);
+  options.scale_by_fit = false;
+  map.solve(options);
+  CHECK(map.robotPose("r"));  // unscaled, the pose is within the limit
 }

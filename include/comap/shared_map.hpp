@@ -16,6 +16,9 @@
 #include <comap/study_pose_solver.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -62,7 +65,34 @@ template <typename Scalar> struct SharedMapOptions {
   /// default, and then nothing below changes the estimates.
   std::optional<Area<Scalar>> area;
   AreaPolicy area_policy = AreaPolicy::kReport;
+  /// A bearing error shared by all of one robot's observations (camera yaw jitter), which no
+  /// solver can see: it rotates them all, so sigma^2 is added to each pose's heading variance
+  /// [rad] (RangeBearingNoise::bearing_common_sigma). The unknown landmarks the robot saw are
+  /// rotated alike, which the pose's heading error undoes: their placements do not change.
+  Scalar heading_jitter_sigma = Scalar(0);
+  /// Scale each pose covariance by the a-posteriori variance factor max(1, cost / (2 n - 3))
+  /// (n landmarks used, when 2 n > 3): observations that disagree more than their covariances say
+  /// widen the pose's covariance instead of being taken at their word.
+  bool scale_by_fit = false;
+  /// A pose whose position sigma sqrt(var x + var y) exceeds this is not localized in practice:
+  /// the robot keeps kDegenerateGeometry [m]. Infinite (no limit) by default.
+  Scalar max_position_sigma = std::numeric_limits<Scalar>::infinity();
 };
+
+/// @brief The pose quality options of @p options applied to @p estimate: variance factor applied,
+/// position sigma gated (heading jitter is added by SharedMap::solve() after the placements).
+/// @return kDegenerateGeometry past the gate
+template <typename Scalar>
+Status qualifyPose(PoseEstimate<Scalar>& estimate, const SharedMapOptions<Scalar>& options) {
+  const int dof = 2 * estimate.num_used - 3;
+  if (options.scale_by_fit && dof > 0) {
+    estimate.cov_pose *= std::max(Scalar(1), estimate.cost / static_cast<Scalar>(dof));
+  }
+  if (!(std::sqrt(estimate.cov_pose(0, 0) + estimate.cov_pose(1, 1)) <= options.max_position_sigma)) {
+    return Error::kDegenerateGeometry;
+  }
+  return {};
+}
 
 /// @brief Localize from correspondences with the solver @p options names.
 template <typename Scalar>
@@ -86,8 +116,10 @@ template <typename Scalar> struct RobotEntry {
 
 /// An unknown landmark after solve(): the information-weighted fusion of every robot's placement,
 /// p = (sum C_i^-1)^-1 sum C_i^-1 p_i, covariance (sum C_i^-1)^-1 (robots' errors taken as
-/// independent). When two placements fail the fusion gate they are not averaged: `conflict` is
-/// set and p_map, covariance are the most certain placement's (smallest covariance trace).
+/// independent). When two placements fail the fusion gate, the placements consistent with the one
+/// that most others agree with are fused if they are a strict majority, the rest listed in
+/// `outliers`; without such a majority (e.g. two placements that disagree) nothing is averaged:
+/// `conflict` is set and p_map, covariance are the most certain placement's (smallest trace).
 /// With an area in the options, area_check tells whether and how far that estimate is outside;
 /// with AreaPolicy::kConstrain an estimate outside is replaced by the area's most likely point
 /// (`constrained` set; unconstrained_p_map, unconstrained_covariance keep the original).
@@ -101,8 +133,9 @@ template <typename Scalar> struct UnknownLandmarkEstimate {
   bool constrained = false;  ///< p_map, covariance are Area::constrain()'s (rank-1 covariance)
   Vector2<Scalar> unconstrained_p_map = Vector2<Scalar>::Zero();       ///< the fused estimate, always
   Matrix2<Scalar> unconstrained_covariance = Matrix2<Scalar>::Zero();  ///< its covariance, always
-  bool conflict = false;                           ///< two marks with one id, or a misread
+  bool conflict = false;                           ///< two marks with one id, or a misread, unresolved
   Scalar max_mahalanobis_squared = Scalar(0);      ///< largest pairwise squared distance found
+  std::vector<std::size_t> outliers;               ///< placements left out of the majority's fusion
   std::vector<std::string> robots;                 ///< who saw it, in robot order
   std::vector<MappedLandmark<Scalar>> placements;  ///< each robot's own placement, same order
 };
@@ -135,14 +168,17 @@ template <typename Scalar> class SharedMap {
     return {};
   }
 
-  /// @brief Localize every robot from the known landmarks it sees, then place and fuse the unknown
-  /// landmarks seen by localized robots. A robot that cannot be localized keeps the solver's error.
+  /// @brief Localize every robot from the known landmarks it sees (qualifyPose() on each pose),
+  /// then place and fuse the unknown landmarks seen by localized robots. A robot that cannot be localized keeps the solver's error.
   void solve(const SharedMapOptions<Scalar>& options = {}) {
     unknown_.clear();
     std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> unknown_by_id;
     for (auto& robot : robots_) {
       const Association<Scalar> association = associate(known_, robot.observations);
       robot.estimate = solvePose(association.known, options);
+      if (robot.estimate) {
+        if (const Status qualified = qualifyPose(*robot.estimate, options); !qualified) robot.estimate = qualified.error();
+      }
       if (!robot.estimate) continue;
       for (const auto& observation : association.unknown) {
         auto& entry = unknown_by_id[observation.id];
@@ -150,6 +186,7 @@ template <typename Scalar> class SharedMap {
         entry.robots.push_back(robot.name);
         entry.placements.push_back(projectToMap(*robot.estimate, observation));
       }
+      robot.estimate->cov_pose(2, 2) += options.heading_jitter_sigma * options.heading_jitter_sigma;
     }
     const Scalar gate = chiSquare2Quantile(options.fusion_gate_probability);
     for (auto& [id, entry] : unknown_by_id) {
@@ -213,15 +250,39 @@ template <typename Scalar> class SharedMap {
 
   static void fusePlacements(UnknownLandmarkEstimate<Scalar>& entry, Scalar gate) {
     const auto& placements = entry.placements;
-    for (std::size_t i = 0; i < placements.size(); ++i) {
-      for (std::size_t j = i + 1; j < placements.size(); ++j) {
+    const std::size_t n = placements.size();
+    std::vector<bool> agree(n * n, true);  // agree[i n + j]: placements i and j pass the gate
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j) {
         const Vector2<Scalar> difference = placements[i].p_map - placements[j].p_map;
         const Scalar d2 = difference.dot((placements[i].covariance + placements[j].covariance).inverse() * difference);
         entry.max_mahalanobis_squared = std::max(entry.max_mahalanobis_squared, d2);
+        agree[i * n + j] = agree[j * n + i] = d2 <= gate;
       }
     }
-    entry.conflict = !(entry.max_mahalanobis_squared <= gate);
-    if (placements.size() == 1 || entry.conflict) {
+    std::vector<std::size_t> members(n);
+    for (std::size_t i = 0; i < n; ++i) members[i] = i;
+    if (!(entry.max_mahalanobis_squared <= gate)) {
+      // The placement most others agree with (ties: the most certain) and those that agree with it.
+      std::size_t seed = 0, seed_support = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto support = static_cast<std::size_t>(std::count(agree.begin() + static_cast<std::ptrdiff_t>(i * n),
+                                                                 agree.begin() + static_cast<std::ptrdiff_t>((i + 1) * n), true));
+        if (support > seed_support ||
+            (support == seed_support && placements[i].covariance.trace() < placements[seed].covariance.trace())) {
+          seed = i;
+          seed_support = support;
+        }
+      }
+      members.clear();
+      for (std::size_t j = 0; j < n; ++j) (agree[seed * n + j] ? members : entry.outliers).push_back(j);
+      if (2 * members.size() <= n) {
+        entry.conflict = true;
+        entry.outliers.clear();
+        members.clear();
+      }
+    }
+    if (members.size() <= 1) {
       const auto most_certain = std::min_element(placements.begin(), placements.end(), [](const auto& a, const auto& b) {
         return a.covariance.trace() < b.covariance.trace();
       });
@@ -231,13 +292,13 @@ template <typename Scalar> class SharedMap {
     }
     // Covariances are divided by a common scale first, so that tiny ones (float, 1e-18 m^2) do not
     // underflow in the 2x2 determinants.
-    const Scalar scale = entry.placements.front().covariance.trace();
+    const Scalar scale = placements[members.front()].covariance.trace();
     Matrix2<Scalar> information = Matrix2<Scalar>::Zero();
     Vector2<Scalar> weighted = Vector2<Scalar>::Zero();
-    for (const auto& placement : entry.placements) {
-      const Matrix2<Scalar> placement_information = (placement.covariance / scale).inverse();
+    for (const std::size_t member : members) {
+      const Matrix2<Scalar> placement_information = (placements[member].covariance / scale).inverse();
       information += placement_information;
-      weighted += placement_information * placement.p_map;
+      weighted += placement_information * placements[member].p_map;
     }
     const Matrix2<Scalar> scaled_covariance = information.inverse();
     entry.p_map = scaled_covariance * weighted;
