@@ -245,6 +245,20 @@ class SvgDocument {
     body_ += "/>\n";
   }
 
+  /// An open line through @p points (picture coordinates).
+  void polyline(const std::vector<std::pair<double, double>>& points, const SvgStyle& style,
+                const std::string& css_class = "") {
+    open("polyline", css_class);
+    body_ += " points=\"";
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (i != 0) body_ += ' ';
+      body_ += svgNumber(points[i].first) + ',' + svgNumber(points[i].second);
+    }
+    body_ += '"';
+    paint(style);
+    body_ += "/>\n";
+  }
+
   /// Text whose baseline starts (or is centred, or ends, by style.anchor) at (x, y).
   void text(double x, double y, const std::string& content, const SvgTextStyle& style,
             const std::string& css_class = "") {
