@@ -22,14 +22,18 @@ add_test(NAME comap_usage_run COMMAND comap-usage)
 add_executable(comap-map comap_map.cpp)
 target_link_libraries(comap-map PRIVATE comap::comap comap_warnings)
 
-# comap_map_test(<name> EXIT <code> ARGS <argument>... [STDOUT <file>] [STDOUT_HAS <text>...]
+# comap_map_test(<name> EXIT <code> ARGS <argument>... [PROGRAM <target, default comap-map>]
+#                [STDOUT <file>] [STDOUT_HAS <text>...]
 #                [STDERR_HAS <text>...] [FILE <name> [FILE_SAME <file>] [FILE_HAS <text>...]]
 #                [NO_FILES <name>...] [STDOUT_EMPTY] [STDERR_EMPTY]): run comap-map on the fixtures in
 # data/tests and check what it did (comap_map_test.cmake, through cmake -P).
 function(comap_map_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 check "STDOUT_EMPTY;STDERR_EMPTY" "EXIT;STDOUT;FILE;FILE_SAME"
+  cmake_parse_arguments(PARSE_ARGV 1 check "STDOUT_EMPTY;STDERR_EMPTY" "EXIT;STDOUT;FILE;FILE_SAME;PROGRAM"
                         "ARGS;STDOUT_HAS;STDERR_HAS;FILE_HAS;NO_FILES")
-  set(definitions "-DPROGRAM=$<TARGET_FILE:comap-map>" "-DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data/tests"
+  if(NOT DEFINED check_PROGRAM)
+    set(check_PROGRAM comap-map)
+  endif()
+  set(definitions "-DPROGRAM=$<TARGET_FILE:${check_PROGRAM}>" "-DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data/tests"
                   "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/comap_map_tests/${name}" "-DEXIT=${check_EXIT}")
   foreach(list ARGS STDOUT_HAS STDERR_HAS FILE_HAS NO_FILES)
     if(DEFINED check_${list})
@@ -105,6 +109,34 @@ add_test(NAME comap_plan_run
 set_tests_properties(comap_plan_run PROPERTIES PASS_REGULAR_EXPRESSION "bluenao +at \\(0.75, 0.60, 1.57\\): 0.0[0-9]+ m")
 add_test(NAME comap_plan_no_scenario COMMAND comap-plan --cell 0.1)
 set_tests_properties(comap_plan_no_scenario PROPERTIES WILL_FAIL TRUE)
+
+# The MR.CLAM evaluation. Its run on Dataset 7 needs the shared data and is left out without it.
+add_executable(comap-mrclam comap_mrclam.cpp)
+target_link_libraries(comap-mrclam PRIVATE comap::comap comap_warnings)
+set(bad_dataset "${CMAKE_CURRENT_SOURCE_DIR}/data/mrclam_malformed")
+comap_map_test(mrclam_help PROGRAM comap-mrclam EXIT 0 ARGS --help STDOUT_HAS "Usage: comap-mrclam" STDERR_EMPTY)
+comap_map_test(mrclam_no_dataset PROGRAM comap-mrclam EXIT 2 ARGS --split A STDOUT_EMPTY
+               STDERR_HAS "--dataset DIR is required")
+comap_map_test(mrclam_bad_split PROGRAM comap-mrclam EXIT 2 ARGS --dataset . --split C STDOUT_EMPTY
+               STDERR_HAS "--split must be A, B or both")
+comap_map_test(mrclam_missing_folder PROGRAM comap-mrclam EXIT 2
+               ARGS --dataset no_such_dataset --svg map.svg --map-csv map.csv STDOUT_EMPTY
+               STDERR_HAS "no_such_dataset/Barcodes.dat" NO_FILES map.svg map.csv)
+comap_map_test(mrclam_malformed_file PROGRAM comap-mrclam EXIT 2
+               ARGS --dataset "${bad_dataset}" --svg map.svg --map-csv map.csv STDOUT_EMPTY
+               STDERR_HAS "Robot2_Measurement.dat:6:" NO_FILES map.svg map.csv)
+comap_map_test(mrclam_malformed_noise_source PROGRAM comap-mrclam EXIT 2
+               ARGS --dataset "${bad_dataset}" --noise-from no_such_dataset STDOUT_EMPTY
+               STDERR_HAS "Robot2_Measurement.dat:6:")
+set(dataset7 "${COMAP_SHARED_DATA_DIR}/mrclam/Dataset7")
+if(EXISTS "${dataset7}/Barcodes.dat")
+  comap_map_test(mrclam_dataset7_csv PROGRAM comap-mrclam EXIT 0 ARGS --dataset "${dataset7}" --format csv
+                 --svg map.svg --map-csv map.csv FILE map.csv FILE_HAS "UnknownLandmark,7,"
+                 STDOUT_HAS "dataset,split,solver,snapshots,localized,pos_median_m,pos_p90_m,heading_median_deg,coverage95,map_mapped,map_unknown,map_mean_m,robot1_map_mean_m\nDataset7,A,robust,1093,"
+                 STDERR_EMPTY)
+  comap_map_test(mrclam_dataset7_calibrate PROGRAM comap-mrclam EXIT 0 ARGS --calibrate --dataset "${dataset7}"
+                 --svg noise.svg FILE noise.svg FILE_HAS "class=\"fit\"" STDOUT_HAS "range sigma")
+endif()
 
 # The NAOqi example needs the SDK; examples/naoqi stops with a clear error when it is missing.
 if(COMAP_WITH_NAOQI)

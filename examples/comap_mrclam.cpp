@@ -1,0 +1,316 @@
+// comap-mrclam: comap on the real robots of the UTIAS MR.CLAM dataset. Each still moment of a
+// robot that saw 3+ landmarks is a snapshot; the robot is localized from the landmarks the split
+// calls known, the others are mapped and fused over all snapshots, and everything is scored
+// against the Vicon groundtruth. --calibrate fits the range-bearing noise model instead.
+#include <comap/io/file_output.hpp>
+#include <comap/io/map_csv.hpp>
+#include <comap/io/mrclam.hpp>
+#include <comap/io/mrclam_evaluation.hpp>
+#include <comap/io/svg_map.hpp>
+#include <comap/io/svg_noise_plot.hpp>
+#include <comap/shared_map.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;
+constexpr int kExitCannotWrite = 3;
+
+const char* const kHelp = R"(Usage: comap-mrclam --dataset DIR [--dataset DIR ...] [--split A|B|both]
+                    [--solver robust|ml|closed|pairwise|all] [--noise-from DIR]
+                    [--format table|csv] [--svg FILE] [--map-csv FILE]
+       comap-mrclam --calibrate --dataset DIR [--svg FILE]
+
+Localize MR.CLAM robots from partly known landmarks and map the others, scored against the
+dataset's groundtruth. A snapshot is a window of at most 1 s in which a robot stood still
+(groundtruth within 1 cm and 0.01 rad) and saw at least 3 distinct landmarks.
+
+Options:
+  --dataset DIR    an MR.CLAM dataset folder as published (Barcodes.dat, ...); repeatable
+  --split A|B|both A: landmarks whose subject number is divisible by 3 are known, the others
+                   unknown; B: the other way round (default A)
+  --solver NAME    robust (default) ML on the consensus, misread ids rejected; ml; closed;
+                   pairwise (the study's); all: one row each
+  --noise-from DIR fit the noise model on dataset DIR (all its landmarks) and use it on every
+                   --dataset; without it each dataset is calibrated on the split's known
+                   landmarks only, so the unknown ones' groundtruth is used for scoring alone
+  --format FORMAT  table (default) or csv: one row per dataset, split and solver
+  --svg FILE       the fused map as SVG (one dataset, split and solver); with --calibrate
+                   the range noise plot
+  --map-csv FILE   the fused map as the study's CSV (one dataset, split and solver)
+  --calibrate      print the noise model fitted on --dataset and stop
+  -h, --help       print this help and exit
+
+Exit status: 0 done, 2 bad option or dataset (file and line on stderr; nothing written),
+3 an output file could not be written.
+)";
+
+void complain(const std::string& text) { std::fprintf(stderr, "comap-mrclam: %s\n", text.c_str()); }
+
+struct Arguments {
+  std::vector<std::string> datasets;
+  std::vector<comap::io::MrclamSplit> splits{comap::io::MrclamSplit::kA};
+  std::vector<comap::PoseSolver> solvers{comap::PoseSolver::kRobust};
+  std::string noise_from, format = "table", svg, map_csv;
+  bool calibrate = false, help = false;
+};
+
+/// @return false (after saying why) on a bad command line
+bool parseArguments(int argc, char** argv, Arguments& arguments) {
+  using comap::PoseSolver;
+  for (int i = 1; i < argc; ++i) {
+    const std::string option = argv[i];
+    const auto value = [&](std::string& out) {
+      if (i + 1 >= argc) {
+        complain(option + " needs a value");
+        return false;
+      }
+      out = argv[++i];
+      return true;
+    };
+    std::string text;
+    if (option == "-h" || option == "--help") {
+      arguments.help = true;
+    } else if (option == "--calibrate") {
+      arguments.calibrate = true;
+    } else if (option == "--dataset") {
+      if (!value(text)) return false;
+      arguments.datasets.push_back(text);
+    } else if (option == "--split") {
+      if (!value(text)) return false;
+      if (text == "A" || text == "a") {
+        arguments.splits = {comap::io::MrclamSplit::kA};
+      } else if (text == "B" || text == "b") {
+        arguments.splits = {comap::io::MrclamSplit::kB};
+      } else if (text == "both") {
+        arguments.splits = {comap::io::MrclamSplit::kA, comap::io::MrclamSplit::kB};
+      } else {
+        complain("--split must be A, B or both, not '" + text + "'");
+        return false;
+      }
+    } else if (option == "--solver") {
+      if (!value(text)) return false;
+      const std::vector<PoseSolver> all{PoseSolver::kRobust, PoseSolver::kMaximumLikelihood, PoseSolver::kClosedForm,
+                                        PoseSolver::kStudyPairwise};
+      arguments.solvers.clear();
+      for (const PoseSolver solver : all) {
+        if (text == "all" || text == comap::toString(solver)) arguments.solvers.push_back(solver);
+      }
+      if (arguments.solvers.empty()) {
+        complain("--solver must be robust, ml, closed, pairwise or all, not '" + text + "'");
+        return false;
+      }
+    } else if (option == "--noise-from") {
+      if (!value(arguments.noise_from)) return false;
+    } else if (option == "--format") {
+      if (!value(arguments.format)) return false;
+      if (arguments.format != "table" && arguments.format != "csv") {
+        complain("--format must be table or csv, not '" + arguments.format + "'");
+        return false;
+      }
+    } else if (option == "--svg") {
+      if (!value(arguments.svg)) return false;
+    } else if (option == "--map-csv") {
+      if (!value(arguments.map_csv)) return false;
+    } else {
+      complain("unknown option '" + option + "' (see --help)");
+      return false;
+    }
+  }
+  if (arguments.help) return true;
+  if (arguments.datasets.empty()) {
+    complain("--dataset DIR is required (see --help)");
+    return false;
+  }
+  const bool one_run = arguments.datasets.size() == 1 && arguments.splits.size() == 1 && arguments.solvers.size() == 1;
+  if ((!arguments.svg.empty() || !arguments.map_csv.empty()) && !one_run && !arguments.calibrate) {
+    complain("--svg and --map-csv need one dataset, one split and one solver");
+    return false;
+  }
+  return true;
+}
+
+/// The dataset's name in tables: its folder's last component.
+std::string datasetName(const std::string& folder) {
+  std::filesystem::path path(folder);
+  if (path.filename().empty()) path = path.parent_path();
+  return path.filename().string();
+}
+
+const char* splitName(comap::io::MrclamSplit split) { return split == comap::io::MrclamSplit::kA ? "A" : "B"; }
+
+std::string describe(const comap::io::ParseError& error) { return comap::io::toString(error); }
+
+void printNoise(const std::string& name, const comap::RangeBearingNoise<double>& noise) {
+  constexpr double kDegrees = 180.0 / 3.141592653589793;
+  std::printf("noise model fitted on %s:\n", name.c_str());
+  std::printf("  range sigma  %.4f + %.4f r m (at 1 m %.3f, at 4 m %.3f), bias %+.4f m\n", noise.range_sigma_at_zero,
+              noise.range_sigma_per_metre, noise.rangeSigma(1.0), noise.rangeSigma(4.0), noise.range_bias);
+  std::printf("  bearing sigma %.3f deg per sighting + %.3f deg common to a frame, bias %+.3f deg\n",
+              noise.bearing_sigma * kDegrees, noise.bearing_common_sigma * kDegrees, noise.bearing_bias * kDegrees);
+}
+
+struct Row {
+  std::string dataset;
+  comap::io::MrclamSplit split;
+  comap::PoseSolver solver;
+  comap::io::MrclamEvaluation evaluation;
+};
+
+void printCsv(const std::vector<Row>& rows) {
+  std::printf("dataset,split,solver,snapshots,localized,pos_median_m,pos_p90_m,heading_median_deg,coverage95,map_mapped,"
+              "map_unknown,map_mean_m,robot1_map_mean_m\n");
+  for (const Row& row : rows) {
+    const auto& e = row.evaluation;
+    std::printf("%s,%s,%s,%d,%d,%.4f,%.4f,%.3f,%.4f,%zu,%d,%.4f,%.4f\n", row.dataset.c_str(), splitName(row.split),
+                comap::toString(row.solver), e.snapshots, e.localized, e.position_median, e.position_p90,
+                e.heading_median * 180.0 / 3.141592653589793, e.coverage95, e.map.landmarks.size(), e.map.unknown,
+                e.map.mean_error, e.robot1_map.mean_error);
+  }
+}
+
+void printTable(const std::vector<Row>& rows) {
+  std::printf("%-10s %-5s %-8s %9s %9s %9s %8s %8s %9s %8s %10s %8s %9s\n", "dataset", "split", "solver", "snapshots",
+              "2+ known", "localized", "pos med", "pos p90", "head med", "in 95%", "mapped", "map err", "robot 1");
+  for (const Row& row : rows) {
+    const auto& e = row.evaluation;
+    char mapped[32];
+    std::snprintf(mapped, sizeof mapped, "%zu / %d", e.map.landmarks.size(), e.map.unknown);
+    std::printf("%-10s %-5s %-8s %9d %9d %9d %7.3fm %7.3fm %7.2fdeg %7.1f%% %10s %7.3fm %8.3fm\n", row.dataset.c_str(),
+                splitName(row.split), comap::toString(row.solver), e.snapshots, e.with_two_known, e.localized,
+                e.position_median, e.position_p90, e.heading_median * 180.0 / 3.141592653589793, 100.0 * e.coverage95,
+                mapped, e.map.mean_error, e.robot1_map.mean_error);
+  }
+  if (!rows.empty()) {
+    std::printf("robot-to-robot sightings in the snapshots: %d (read, not used); measurements of barcodes without a subject: %d\n",
+                rows.front().evaluation.robot_sightings, rows.front().evaluation.unknown_barcodes);
+  }
+}
+
+/// The fused map's picture: known landmarks, the snapshots' poses, the unknown landmarks joined to their survey.
+comap::Result<std::string> mapSvg(const comap::io::MrclamDataset& dataset, const Row& row) {
+  comap::io::MapSvgScene<double> scene;
+  for (const auto& landmark : dataset.landmarks) {
+    if (!comap::io::isKnownInSplit(landmark.subject, row.split)) {
+      scene.true_unknown.push_back({static_cast<comap::LandmarkId>(landmark.subject), {landmark.x, landmark.y}});
+    }
+  }
+  comap::io::MapSvgOptions options;
+  options.title = datasetName(dataset.folder) + ", split " + splitName(row.split) + ", " + comap::toString(row.solver) +
+                  ": fused map of " + std::to_string(row.evaluation.localized) + " localized snapshots";
+  options.labels = false;
+  return comap::io::mapSvgString(row.evaluation.shared_map, scene, options);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Arguments arguments;
+  if (!parseArguments(argc, argv, arguments)) return kExitBadInput;
+  if (arguments.help) {
+    std::fputs(kHelp, stdout);
+    return kExitOk;
+  }
+  // Every dataset is read before anything is printed or written.
+  std::vector<comap::io::MrclamDataset> datasets;
+  for (const auto& folder : arguments.datasets) {
+    auto dataset = comap::io::readMrclamDataset(folder);
+    if (!dataset) {
+      complain(describe(dataset.error()));
+      return kExitBadInput;
+    }
+    datasets.push_back(std::move(*dataset));
+  }
+
+  if (arguments.calibrate) {
+    const auto& dataset = datasets.front();
+    const auto residuals = comap::io::mrclamResiduals(dataset, comap::io::mrclamAllSnapshots(dataset), [](int) { return true; });
+    const auto noise = comap::fitRangeBearingNoise(residuals);
+    const auto bins = comap::rangeNoiseBins(residuals);
+    if (!noise || !bins) {
+      complain("cannot fit a noise model on " + dataset.folder + ": " + comap::toString(noise ? bins.error() : noise.error()));
+      return kExitBadInput;
+    }
+    if (!arguments.svg.empty()) {
+      comap::io::NoisePlotOptions options;
+      options.title = "Range noise, " + datasetName(dataset.folder) + " (" + std::to_string(residuals.size()) + " sightings)";
+      if (const auto written = comap::io::writeNoiseFitSvgFile(residuals, *bins, *noise, arguments.svg, options); !written) {
+        complain("cannot write " + arguments.svg + ": " + comap::toString(written.error()));
+        return kExitCannotWrite;
+      }
+    }
+    printNoise(datasetName(dataset.folder), *noise);
+    std::printf("  %zu sightings; range bins (true range, count, median error, robust sigma):\n", residuals.size());
+    for (const auto& bin : *bins) std::printf("    %5.2f m %5d %+.4f m %.4f m\n", bin.range, bin.count, bin.bias, bin.sigma);
+    return kExitOk;
+  }
+
+  std::optional<comap::RangeBearingNoise<double>> shared_noise;
+  if (!arguments.noise_from.empty()) {
+    const auto source = comap::io::readMrclamDataset(arguments.noise_from);
+    if (!source) {
+      complain(describe(source.error()));
+      return kExitBadInput;
+    }
+    const auto noise = comap::io::calibrateMrclamNoise(*source);
+    if (!noise) {
+      complain("cannot fit a noise model on " + arguments.noise_from + ": " + comap::toString(noise.error()));
+      return kExitBadInput;
+    }
+    shared_noise = *noise;
+  }
+
+  std::vector<Row> rows;
+  for (const auto& dataset : datasets) {
+    for (const auto split : arguments.splits) {
+      comap::io::MrclamEvaluationOptions options;
+      options.split = split;
+      if (shared_noise) {
+        options.noise = *shared_noise;
+      } else {
+        const auto noise = comap::io::calibrateMrclamNoise(
+            dataset, [split](int subject) { return comap::io::isKnownInSplit(subject, split); });
+        if (!noise) {
+          complain("cannot fit a noise model on the known landmarks of " + dataset.folder + ": " +
+                   comap::toString(noise.error()));
+          return kExitBadInput;
+        }
+        options.noise = *noise;
+      }
+      for (const auto solver : arguments.solvers) {
+        options.map.solver = solver;
+        rows.push_back({datasetName(dataset.folder), split, solver, comap::io::evaluateMrclam(dataset, options)});
+      }
+    }
+  }
+
+  // Files first, built whole: a failure leaves nothing half-written and prints no table.
+  if (!arguments.svg.empty()) {
+    const auto svg = mapSvg(datasets.front(), rows.front());
+    const auto written = svg ? comap::io::writeFileWhole(arguments.svg, *svg) : comap::Status(svg.error());
+    if (!written) {
+      complain("cannot write " + arguments.svg + ": " + comap::toString(written.error()));
+      return kExitCannotWrite;
+    }
+  }
+  if (!arguments.map_csv.empty()) {
+    if (const auto written = comap::io::writeMapCsvFile(rows.front().evaluation.shared_map, arguments.map_csv); !written) {
+      complain("cannot write " + arguments.map_csv + ": " + comap::toString(written.error()));
+      return kExitCannotWrite;
+    }
+  }
+  if (arguments.format == "csv") {
+    printCsv(rows);
+  } else {
+    if (shared_noise) printNoise(datasetName(arguments.noise_from), *shared_noise);
+    printTable(rows);
+  }
+  return kExitOk;
+}
