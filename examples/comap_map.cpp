@@ -199,6 +199,14 @@ bool reportRobots(const comap::SharedMap<double>& map, const std::vector<RobotAr
     }
   }
   for (const auto& landmark : map.unknownLandmarks()) {
+    if (!landmark.outliers.empty()) {
+      std::string names;
+      for (std::size_t k = 0; k < landmark.outliers.size(); ++k) {
+        names += (k == 0 ? "" : ", ") + landmark.robots[landmark.outliers[k]];
+      }
+      complain("note: unknown landmark " + std::to_string(landmark.id) + ": the placement(s) by " + names +
+               " disagree with the majority and are left out of its fusion (a misread?)");
+    }
     if (!landmark.conflict) continue;
     std::string names;
     for (std::size_t k = 0; k < landmark.robots.size(); ++k) names += (k == 0 ? "" : ", ") + landmark.robots[k];

@@ -245,7 +245,7 @@ inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& fo
   return dataset;
 }
 
-/// Which landmarks are known (issue 6's partial knowledge): split A treats the subjects divisible
+/// Which landmarks an evaluation treats as known (partial knowledge): split A treats the subjects divisible
 /// by 3 as known and the others as unknown; split B the other way round.
 enum class MrclamSplit { kA, kB };
 

@@ -234,29 +234,13 @@ class SvgDocument {
   /// A closed polygon through @p points (picture coordinates).
   void polygon(const std::vector<std::pair<double, double>>& points, const SvgStyle& style,
                const std::string& css_class = "") {
-    open("polygon", css_class);
-    body_ += " points=\"";
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      if (i != 0) body_ += ' ';
-      body_ += svgNumber(points[i].first) + ',' + svgNumber(points[i].second);
-    }
-    body_ += '"';
-    paint(style);
-    body_ += "/>\n";
+    throughPoints("polygon", points, style, css_class);
   }
 
   /// An open line through @p points (picture coordinates).
   void polyline(const std::vector<std::pair<double, double>>& points, const SvgStyle& style,
                 const std::string& css_class = "") {
-    open("polyline", css_class);
-    body_ += " points=\"";
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      if (i != 0) body_ += ' ';
-      body_ += svgNumber(points[i].first) + ',' + svgNumber(points[i].second);
-    }
-    body_ += '"';
-    paint(style);
-    body_ += "/>\n";
+    throughPoints("polyline", points, style, css_class);
   }
 
   /// Text whose baseline starts (or is centred, or ends, by style.anchor) at (x, y).
@@ -305,6 +289,19 @@ class SvgDocument {
   }
 
  private:
+  void throughPoints(const char* element, const std::vector<std::pair<double, double>>& points, const SvgStyle& style,
+                     const std::string& css_class) {
+    open(element, css_class);
+    body_ += " points=\"";
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (i != 0) body_ += ' ';
+      body_ += svgNumber(points[i].first) + ',' + svgNumber(points[i].second);
+    }
+    body_ += '"';
+    paint(style);
+    body_ += "/>\n";
+  }
+
   void open(const char* element, const std::string& css_class) {
     body_ += '<';
     body_ += element;
