@@ -203,9 +203,10 @@ comap::Result<std::string> mapSvg(const comap::io::MrclamDataset& dataset, const
     }
   }
   comap::io::MapSvgOptions options;
-  options.title = datasetName(dataset.folder) + ", split " + splitName(row.split) + ", " + comap::toString(row.solver) +
-                  ": fused map of " + std::to_string(row.evaluation.localized) + " localized snapshots";
-  options.labels = false;
+  options.title = datasetName(dataset.folder) + " " + splitName(row.split) + " " + comap::toString(row.solver) + ", " +
+                  std::to_string(row.evaluation.localized) + " snapshots";
+  options.labels = false;  // hundreds of snapshots: no names
+  options.legend = false;  // its robot list would run to hundreds of rows
   return comap::io::mapSvgString(row.evaluation.shared_map, scene, options);
 }
 
