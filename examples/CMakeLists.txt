@@ -134,6 +134,9 @@ if(EXISTS "${dataset7}/Barcodes.dat")
                  --svg map.svg --map-csv map.csv FILE map.csv FILE_HAS "UnknownLandmark,7,"
                  STDOUT_HAS "dataset,split,solver,snapshots,localized,pos_median_m,pos_p90_m,heading_median_deg,coverage95,map_mapped,map_unknown,map_mean_m,robot1_map_mean_m\nDataset7,A,robust,1093,"
                  STDERR_EMPTY)
+  comap_map_test(mrclam_dataset7_noise_from PROGRAM comap-mrclam EXIT 0
+                 ARGS --dataset "${dataset7}" --noise-from "${dataset7}" --split B --solver ml --format csv
+                 STDOUT_HAS "\nDataset7,B,ml,1093," STDERR_EMPTY)
   comap_map_test(mrclam_dataset7_calibrate PROGRAM comap-mrclam EXIT 0 ARGS --calibrate --dataset "${dataset7}"
                  --svg noise.svg FILE noise.svg FILE_HAS "class=\"fit\"" STDOUT_HAS "range sigma")
 endif()
