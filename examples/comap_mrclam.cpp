@@ -2,6 +2,7 @@
 // robot that saw 3+ landmarks is a snapshot; the robot is localized from the landmarks the split
 // calls known, the others are mapped and fused over all snapshots, and everything is scored
 // against the Vicon groundtruth. --calibrate fits the range-bearing noise model instead.
+#include <comap/angles.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/map_csv.hpp>
 #include <comap/io/mrclam.hpp>
@@ -146,10 +147,9 @@ std::string datasetName(const std::string& folder) {
 
 const char* splitName(comap::io::MrclamSplit split) { return split == comap::io::MrclamSplit::kA ? "A" : "B"; }
 
-std::string describe(const comap::io::ParseError& error) { return comap::io::toString(error); }
+constexpr double kDegrees = 180.0 / comap::pi<double>;
 
 void printNoise(const std::string& name, const comap::RangeBearingNoise<double>& noise) {
-  constexpr double kDegrees = 180.0 / 3.141592653589793;
   std::printf("noise model fitted on %s:\n", name.c_str());
   std::printf("  range sigma  %.4f + %.4f r m (at 1 m %.3f, at 4 m %.3f), bias %+.4f m\n", noise.range_sigma_at_zero,
               noise.range_sigma_per_metre, noise.rangeSigma(1.0), noise.rangeSigma(4.0), noise.range_bias);
@@ -171,7 +171,7 @@ void printCsv(const std::vector<Row>& rows) {
     const auto& e = row.evaluation;
     std::printf("%s,%s,%s,%d,%d,%.4f,%.4f,%.3f,%.4f,%zu,%d,%.4f,%.4f\n", row.dataset.c_str(), splitName(row.split),
                 comap::toString(row.solver), e.snapshots, e.localized, e.position_median, e.position_p90,
-                e.heading_median * 180.0 / 3.141592653589793, e.coverage95, e.map.landmarks.size(), e.map.unknown,
+                e.heading_median * kDegrees, e.coverage95, e.map.landmarks.size(), e.map.unknown,
                 e.map.mean_error, e.robot1_map.mean_error);
   }
 }
@@ -185,7 +185,7 @@ void printTable(const std::vector<Row>& rows) {
     std::snprintf(mapped, sizeof mapped, "%zu / %d", e.map.landmarks.size(), e.map.unknown);
     std::printf("%-10s %-5s %-8s %9d %9d %9d %7.3fm %7.3fm %7.2fdeg %7.1f%% %10s %7.3fm %8.3fm\n", row.dataset.c_str(),
                 splitName(row.split), comap::toString(row.solver), e.snapshots, e.with_two_known, e.localized,
-                e.position_median, e.position_p90, e.heading_median * 180.0 / 3.141592653589793, 100.0 * e.coverage95,
+                e.position_median, e.position_p90, e.heading_median * kDegrees, 100.0 * e.coverage95,
                 mapped, e.map.mean_error, e.robot1_map.mean_error);
   }
   if (!rows.empty()) {
@@ -224,7 +224,7 @@ int main(int argc, char** argv) {
   for (const auto& folder : arguments.datasets) {
     auto dataset = comap::io::readMrclamDataset(folder);
     if (!dataset) {
-      complain(describe(dataset.error()));
+      complain(comap::io::toString(dataset.error()));
       return kExitBadInput;
     }
     datasets.push_back(std::move(*dataset));
@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
   if (!arguments.noise_from.empty()) {
     const auto source = comap::io::readMrclamDataset(arguments.noise_from);
     if (!source) {
-      complain(describe(source.error()));
+      complain(comap::io::toString(source.error()));
       return kExitBadInput;
     }
     const auto noise = comap::io::calibrateMrclamNoise(*source);

@@ -217,7 +217,7 @@ Result<RangeBearingNoise<Scalar>> fitRangeBearingNoise(const std::vector<RangeBe
       }
     }
   }
-  noise.range_bias = detail::medianAndRobustSigma(range_errors).first;
+  noise.range_bias = detail::medianInPlace(range_errors);
   const auto [bearing_bias, bearing_sigma] = detail::medianAndRobustSigma(bearing_errors, options.scale_quantile);
   noise.bearing_bias = bearing_bias;
   noise.bearing_sigma = bearing_sigma;

@@ -19,6 +19,17 @@
 
 namespace comap::io {
 
+namespace detail {
+
+/// The surveyed landmarks of @p dataset by subject number (pointers into dataset.landmarks).
+inline std::map<int, const MrclamLandmark*> landmarksBySubject(const MrclamDataset& dataset) {
+  std::map<int, const MrclamLandmark*> by_subject;
+  for (const auto& landmark : dataset.landmarks) by_subject[landmark.subject] = &landmark;
+  return by_subject;
+}
+
+}  // namespace detail
+
 /// @brief The range and bearing errors of every landmark sighting in @p snapshots against the
 /// groundtruth (true range and bearing from the snapshot's mean pose and the surveyed landmark),
 /// for the landmarks @p use_landmark accepts; sightings of landmarks without groundtruth are skipped.
@@ -27,8 +38,7 @@ template <typename UseLandmark>
 std::vector<RangeBearingResidual<double>> mrclamResiduals(const MrclamDataset& dataset,
                                                           const std::vector<MrclamSnapshot>& snapshots,
                                                           UseLandmark use_landmark) {
-  std::map<int, const MrclamLandmark*> landmark_by_subject;
-  for (const auto& landmark : dataset.landmarks) landmark_by_subject[landmark.subject] = &landmark;
+  const auto landmark_by_subject = detail::landmarksBySubject(dataset);
   std::vector<RangeBearingResidual<double>> residuals;
   for (std::size_t frame = 0; frame < snapshots.size(); ++frame) {
     const MrclamSnapshot& snapshot = snapshots[frame];
@@ -172,9 +182,8 @@ inline SharedMap<double> mrclamSharedMap(const MrclamDataset& dataset, const std
 /// The solved map's unknown landmarks against the survey.
 inline MrclamMapError mrclamMapError(const MrclamDataset& dataset, const SharedMap<double>& map, MrclamSplit split) {
   MrclamMapError result;
-  std::map<int, const MrclamLandmark*> landmark_by_subject;
+  const auto landmark_by_subject = landmarksBySubject(dataset);
   for (const auto& landmark : dataset.landmarks) {
-    landmark_by_subject[landmark.subject] = &landmark;
     if (!isKnownInSplit(landmark.subject, split)) ++result.unknown;
   }
   double sum = 0.0;

@@ -3,6 +3,7 @@
 /// bins' robust statistics, and the fitted bias +- sigma_r(r) and 95 % band.
 #pragma once
 
+#include <comap/angles.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/svg.hpp>
 #include <comap/range_bearing_noise.hpp>
@@ -85,7 +86,7 @@ inline Result<std::string> noiseFitSvgString(const std::vector<RangeBearingResid
     svg.line(u(bin.range), v(bin.bias - bin.sigma), u(bin.range), v(bin.bias + bin.sigma), bar, "bin");
     svg.circle(u(bin.range), v(bin.bias), 3.0, {"#1f4e9c", "", 0.0, "", 1.0, 1.0}, "bin");
   }
-  constexpr double kDegrees = 180.0 / 3.141592653589793;
+  constexpr double kDegrees = 180.0 / pi<double>;
   const std::string range_model = "sigma_r(r) = " + svgNumber(noise.range_sigma_at_zero, 4) + " + " +
                                   svgNumber(noise.range_sigma_per_metre, 4) + " r m, bias " +
                                   svgNumber(noise.range_bias, 3) + " m";
