@@ -1,0 +1,183 @@
+#include <comap/joint_solver.hpp>
+
+#include "support/checks.hpp"
+#include "support/error_checks.hpp"
+#include "support/map_fixtures.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+namespace test = comap::test;
+using comap::Vector2;
+
+namespace {
+
+/// Three robots: A sees known 1, 2 and unknown 10, 11; B sees known 3, 4 and unknown 10, 11;
+/// C sees only known 1 and the unknown 10, 11 that A and B map, so alone it cannot be localized.
+template <typename Scalar> struct ThreeRobots {
+  std::vector<Vector2<Scalar>> known{{Scalar(0), Scalar(0)}, {Scalar(4), Scalar(0)}, {Scalar(4), Scalar(4)},
+                                     {Scalar(0), Scalar(4)}};
+  std::vector<Vector2<Scalar>> unknown{{Scalar(2), Scalar(1.5)}, {Scalar(2.5), Scalar(2.5)}};
+  std::vector<comap::Pose2<Scalar>> poses{{Scalar(1), Scalar(1), Scalar(0.3)},
+                                          {Scalar(3), Scalar(3), Scalar(-2.5)},
+                                          {Scalar(1.5), Scalar(3), Scalar(-1.2)}};
+  std::vector<std::vector<comap::LandmarkId>> seen{{1, 2, 10, 11}, {3, 4, 10, 11}, {1, 10, 11}};
+
+  Vector2<Scalar> point(comap::LandmarkId id) const {
+    return id >= 10 ? unknown[static_cast<std::size_t>(id - 10)] : known[static_cast<std::size_t>(id - 1)];
+  }
+
+  /// The problem with each observation perturbed by N(0, sigma^2 I) from @p rng (none if null).
+  comap::JointProblem<Scalar> problem(Scalar sigma, std::mt19937* rng) const {
+    comap::JointProblem<Scalar> joint;
+    for (comap::LandmarkId id = 1; id <= 4; ++id) REQUIRE(joint.known.add(id, point(id)));
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (std::size_t r = 0; r < poses.size(); ++r) {
+      std::vector<comap::Observation<Scalar>> observations;
+      for (const comap::LandmarkId id : seen[r]) {
+        auto observation = test::observePoint(poses[r], id, point(id), sigma);
+        if (rng != nullptr) {
+          observation.p_robot += sigma * Vector2<Scalar>(Scalar(normal(*rng)), Scalar(normal(*rng)));
+        }
+        observations.push_back(observation);
+      }
+      joint.observations.push_back(observations);
+    }
+    return joint;
+  }
+};
+
+}  // namespace
+
+TEST_SUITE("joint_solver") {
+
+TEST_CASE_TEMPLATE("the joint solve recovers every robot and landmark exactly from noise-free data", Scalar, float, double) {
+  const ThreeRobots<Scalar> scene;
+  const auto solution = comap::solveJoint(scene.problem(Scalar(0.02), nullptr));
+  REQUIRE(solution);
+  const Scalar tol = Scalar(sizeof(Scalar) >= 8 ? 1e-9 : 2e-4);
+  for (std::size_t r = 0; r < 3; ++r) {
+    REQUIRE(solution->robots[r].pose);
+    CHECK(test::near(*solution->robots[r].pose, scene.poses[r], tol));
+    CHECK(solution->robots[r].component == 0);
+    CHECK(solution->robots[r].covariance.determinant() > Scalar(0));
+  }
+  REQUIRE(solution->landmarks.size() == 2);
+  CHECK(solution->landmarks[0].id == 10);
+  CHECK(solution->landmarks[0].determined);
+  CHECK(test::near(solution->landmarks[1].p_map, scene.unknown[1], tol));
+  CHECK(solution->components == 1);
+}
+
+TEST_CASE("robot C alone cannot be localized: one known landmark, marks nobody else maps") {
+  ThreeRobots<double> scene;
+  auto problem = scene.problem(0.02, nullptr);
+  problem.observations.resize(3);
+  problem.observations[0].clear();
+  problem.observations[1].clear();  // A and B saw nothing: 10 and 11 stay unplaced
+  const auto solution = comap::solveJoint(problem);
+  REQUIRE(solution);
+  CHECK(test::errorOf(solution->robots[2].pose) == comap::Error::kRobotNotLocalized);
+  CHECK(solution->robots[2].component == -1);
+  CHECK_FALSE(solution->landmarks[0].determined);
+  CHECK(solution->components == 0);
+}
+
+TEST_CASE("the joint errors are within 15 percent of the Cramer-Rao bound of the full problem") {
+  const ThreeRobots<double> scene;
+  const double sigma = 0.03;
+  // The bound: the marginal covariances at the truth (noise-free data: the estimate is the truth).
+  const auto at_truth = comap::solveJoint(scene.problem(sigma, nullptr));
+  REQUIRE(at_truth);
+  std::mt19937 rng(20261213);
+  const int trials = 2000;
+  std::vector<double> squared(3, 0.0), heading_squared(3, 0.0);
+  comap::JointOptions<double> options;
+  options.marginals = comap::JointMarginals::kNone;
+  for (int trial = 0; trial < trials; ++trial) {
+    const auto solution = comap::solveJoint(scene.problem(sigma, &rng), options);
+    REQUIRE(solution);
+    for (std::size_t r = 0; r < 3; ++r) {
+      REQUIRE(solution->robots[r].pose);
+      squared[r] += (solution->robots[r].pose->translation() - scene.poses[r].translation()).squaredNorm();
+      const double dh = comap::wrapAngle(solution->robots[r].pose->heading - scene.poses[r].heading);
+      heading_squared[r] += dh * dh;
+    }
+  }
+  for (std::size_t r = 0; r < 3; ++r) {
+    const auto& bound = at_truth->robots[r].covariance;
+    const double position_rmse = std::sqrt(squared[r] / trials);
+    const double position_bound = std::sqrt(bound(0, 0) + bound(1, 1));
+    const double heading_rmse = std::sqrt(heading_squared[r] / trials);
+    const double heading_bound = std::sqrt(bound(2, 2));
+    MESSAGE("robot " << r << ": position RMSE " << position_rmse << " m, bound " << position_bound << "; heading RMSE "
+                     << heading_rmse << ", bound " << heading_bound);
+    CHECK(position_rmse == doctest::Approx(position_bound).epsilon(0.15));
+    CHECK(heading_rmse == doctest::Approx(heading_bound).epsilon(0.15));
+  }
+}
+
+TEST_CASE("robot-to-robot sightings localize a robot that sees one known landmark") {
+  ThreeRobots<double> scene;
+  auto problem = scene.problem(0.02, nullptr);
+  problem.observations[2] = {test::observePoint(scene.poses[2], 1, scene.point(1), 0.02)};
+  // C sees A: A's position in C's frame.
+  problem.sightings.push_back({2, 0, scene.poses[2].inverse() * scene.poses[0].translation(), 0.0004 * comap::Matrix2<double>::Identity()});
+  const auto solution = comap::solveJoint(problem);
+  REQUIRE(solution);
+  REQUIRE(solution->robots[2].pose);
+  CHECK(test::near(*solution->robots[2].pose, scene.poses[2], 1e-8));
+}
+
+TEST_CASE("a misread is held down by the Huber loss") {
+  ThreeRobots<double> scene;
+  std::mt19937 rng(5);
+  auto problem = scene.problem(0.02, &rng);
+  // A fourth robot sees all four known marks and both unknown ones, and misreads mark 3: it
+  // reports 3's id where it sees a point 1.5 m away.
+  const comap::Pose2<double> pose{2.0, 0.8, 1.2};
+  std::vector<comap::Observation<double>> observations;
+  for (const comap::LandmarkId id : {1, 2, 3, 4, 10, 11}) observations.push_back(test::observePoint(pose, id, scene.point(id), 0.02));
+  observations[2].p_robot += Vector2<double>(1.5, 0.0);
+  problem.observations.push_back(observations);
+  comap::JointOptions<double> plain;
+  plain.huber_scale = std::numeric_limits<double>::infinity();
+  const auto robust = comap::solveJoint(problem);
+  const auto least_squares = comap::solveJoint(problem, plain);
+  REQUIRE(robust);
+  REQUIRE(least_squares);
+  REQUIRE(robust->robots[3].pose);
+  REQUIRE(least_squares->robots[3].pose);
+  const auto error = [&](const comap::JointSolution<double>& s) {
+    return (s.robots[3].pose->translation() - pose.translation()).norm();
+  };
+  MESSAGE("misreading robot's error: Huber " << error(*robust) << " m, least squares " << error(*least_squares) << " m");
+  CHECK(error(*robust) < 0.5 * error(*least_squares));
+}
+
+TEST_CASE("solveJoint says what is wrong with its input") {
+  ThreeRobots<double> scene;
+  auto problem = scene.problem(0.02, nullptr);
+  auto bad = problem;
+  bad.observations[0][0].id = 0;
+  CHECK(test::errorOf(comap::solveJoint(bad)) == comap::Error::kInvalidId);
+  bad = problem;
+  bad.observations[0][1].id = bad.observations[0][0].id;
+  CHECK(test::errorOf(comap::solveJoint(bad)) == comap::Error::kDuplicateId);
+  bad = problem;
+  bad.observations[1][0].p_robot.x() = std::nan("");
+  CHECK(test::errorOf(comap::solveJoint(bad)) == comap::Error::kNonFiniteInput);
+  bad = problem;
+  bad.sightings.push_back({0, 7, Vector2<double>::Zero(), comap::Matrix2<double>::Identity()});
+  CHECK(test::errorOf(comap::solveJoint(bad)) == comap::Error::kInvalidSize);
+  bad = problem;
+  bad.sightings.push_back({0, 1, Vector2<double>::Zero(), comap::Matrix2<double>::Zero()});
+  CHECK(test::errorOf(comap::solveJoint(bad)) == comap::Error::kInvalidCovariance);
+  CHECK(comap::solveJoint(comap::JointProblem<double>{}));  // nothing to solve is not an error
+}
+
+}  // TEST_SUITE
