@@ -100,6 +100,7 @@ const char* methodName(comap::PoseSolver solver) {
     case comap::PoseSolver::kClosedForm: return "closed";
     case comap::PoseSolver::kMaximumLikelihood: return "ml";
     case comap::PoseSolver::kRobust: return "robust";
+    case comap::PoseSolver::kJoint: return "joint";
   }
   return "?";
 }
@@ -110,6 +111,7 @@ const char* methodLabel(comap::PoseSolver solver) {
     case comap::PoseSolver::kClosedForm: return "comap closed form";
     case comap::PoseSolver::kMaximumLikelihood: return "comap maximum likelihood";
     case comap::PoseSolver::kRobust: return "comap misread-proof";
+    case comap::PoseSolver::kJoint: return "comap joint";
   }
   return "?";
 }

@@ -25,7 +25,7 @@ constexpr int kExitBadInput = 2;
 constexpr int kExitCannotWrite = 3;
 
 const char* const kHelp = R"(Usage: comap-mrclam --dataset DIR [--dataset DIR ...] [--split A|B|both]
-                    [--solver robust|ml|closed|pairwise|all] [--noise-from DIR]
+                    [--solver robust|ml|closed|pairwise|joint|all] [--noise-from DIR]
                     [--format table|csv] [--svg FILE] [--map-csv FILE]
        comap-mrclam --calibrate --dataset DIR [--svg FILE]
 
@@ -38,7 +38,9 @@ Options:
   --split A|B|both A: landmarks whose subject number is divisible by 3 are known, the others
                    unknown; B: the other way round (default A)
   --solver NAME    robust (default) ML on the consensus, misread ids rejected; ml; closed;
-                   pairwise (the study's); all: one row each
+                   pairwise (the study's); joint: every snapshot, unknown landmark and
+                   robot-to-robot sighting in one estimate; all: one row each
+  --joint          the same as --solver joint
   --noise-from DIR fit the noise model on dataset DIR (all its landmarks) and use it on every
                    --dataset; without it each dataset is calibrated on the split's known
                    landmarks only, so the unknown ones' groundtruth is used for scoring alone
@@ -99,15 +101,17 @@ bool parseArguments(int argc, char** argv, Arguments& arguments) {
     } else if (option == "--solver") {
       if (!value(text)) return false;
       const std::vector<PoseSolver> all{PoseSolver::kRobust, PoseSolver::kMaximumLikelihood, PoseSolver::kClosedForm,
-                                        PoseSolver::kStudyPairwise};
+                                        PoseSolver::kStudyPairwise, PoseSolver::kJoint};
       arguments.solvers.clear();
       for (const PoseSolver solver : all) {
         if (text == "all" || text == comap::toString(solver)) arguments.solvers.push_back(solver);
       }
       if (arguments.solvers.empty()) {
-        complain("--solver must be robust, ml, closed, pairwise or all, not '" + text + "'");
+        complain("--solver must be robust, ml, closed, pairwise, joint or all, not '" + text + "'");
         return false;
       }
+    } else if (option == "--joint") {
+      arguments.solvers = {PoseSolver::kJoint};
     } else if (option == "--noise-from") {
       if (!value(arguments.noise_from)) return false;
     } else if (option == "--format") {

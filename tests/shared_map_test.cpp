@@ -406,3 +406,43 @@ TEST_CASE_TEMPLATE("scale_by_fit widens a pose whose observations disagree, and 
   map.solve(options);
   CHECK(map.robotPose("r"));  // unscaled, the pose is within the limit
 }
+
+TEST_CASE_TEMPLATE("the joint solver localizes a robot through landmarks the others mapped", Scalar, float, double) {
+  comap::SharedMap<Scalar> map;
+  addSquare(map);
+  const comap::Vector2<Scalar> mark_a(Scalar(1), Scalar(1.5)), mark_b(Scalar(1.5), Scalar(0.8));
+  const auto alpha = alphaPose<Scalar>(), beta = betaPose<Scalar>();
+  const comap::Pose2<Scalar> gamma{Scalar(1.2), Scalar(0.3), Scalar(0.4)};
+  auto alpha_seen = observeCorners<Scalar>(alpha, {1, 2, 3}, Scalar(0.01));
+  alpha_seen.push_back(test::observePoint(alpha, 20, mark_a, Scalar(0.01)));
+  alpha_seen.push_back(test::observePoint(alpha, 21, mark_b, Scalar(0.01)));
+  auto beta_seen = observeCorners<Scalar>(beta, {2, 3, 4}, Scalar(0.01));
+  beta_seen.push_back(test::observePoint(beta, 20, mark_a, Scalar(0.01)));
+  beta_seen.push_back(test::observePoint(beta, 21, mark_b, Scalar(0.01)));
+  auto gamma_seen = observeCorners<Scalar>(gamma, {1}, Scalar(0.01));  // one known landmark only
+  gamma_seen.push_back(test::observePoint(gamma, 20, mark_a, Scalar(0.01)));
+  gamma_seen.push_back(test::observePoint(gamma, 21, mark_b, Scalar(0.01)));
+  REQUIRE(map.addRobot("alpha", alpha_seen));
+  REQUIRE(map.addRobot("beta", beta_seen));
+  REQUIRE(map.addRobot("gamma", gamma_seen));
+  map.solve();
+  CHECK(test::errorOf(map.robotPose("gamma")) == comap::Error::kTooFewLandmarks);
+  comap::SharedMapOptions<Scalar> options;
+  options.solver = comap::PoseSolver::kJoint;
+  map.solve(options);
+  const Scalar tol = Scalar(sizeof(Scalar) >= 8 ? 1e-8 : 1e-3);
+  REQUIRE(map.robotPose("gamma"));
+  CHECK(test::near(map.robotPose("gamma")->T_map_robot, gamma, tol));
+  CHECK(test::near(map.robotPose("alpha")->T_map_robot, alpha, tol));
+  const auto* fused = findUnknown(map, 20);
+  REQUIRE(fused != nullptr);
+  CHECK(fused->robots.size() == 3);
+  CHECK(test::near(fused->p_map, mark_a, tol));
+  CHECK(fused->covariance.determinant() > Scalar(0));
+  CHECK(test::errorOf(map.addSighting("alpha", "nobody", mark_a, comap::Matrix2<Scalar>::Identity())) ==
+        comap::Error::kUnknownRobot);
+  CHECK(test::errorOf(map.addSighting("alpha", "alpha", mark_a, comap::Matrix2<Scalar>::Identity())) ==
+        comap::Error::kDuplicateId);
+  CHECK(map.addSighting("gamma", "alpha", gamma.inverse() * alpha.translation(),
+                        Scalar(1e-4) * comap::Matrix2<Scalar>::Identity()));
+}

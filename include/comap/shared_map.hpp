@@ -4,6 +4,7 @@
 
 #include <comap/area.hpp>
 #include <comap/correspondence.hpp>
+#include <comap/joint_solver.hpp>
 #include <comap/known_landmarks.hpp>
 #include <comap/ml_pose_solver.hpp>
 #include <comap/observation.hpp>
@@ -33,15 +34,17 @@ enum class PoseSolver {
   kClosedForm,         ///< solvePose2(): optimal for isotropic noise, one pass
   kMaximumLikelihood,  ///< solvePoseMaximumLikelihood(): full covariances, Gauss-Newton (default)
   kRobust,             ///< solvePoseRobust(): ML on the consensus, misread ids rejected
+  kJoint,              ///< solveJoint(): all robots and unknown landmarks in one estimate
 };
 
-/// @return "pairwise", "closed", "ml" or "robust", the solver's name in tools and tables.
+/// @return "pairwise", "closed", "ml", "robust" or "joint", the solver's name in tools and tables.
 constexpr const char* toString(PoseSolver solver) noexcept {
   switch (solver) {
     case PoseSolver::kStudyPairwise: return "pairwise";
     case PoseSolver::kClosedForm: return "closed";
     case PoseSolver::kMaximumLikelihood: return "ml";
     case PoseSolver::kRobust: return "robust";
+    case PoseSolver::kJoint: return "joint";
   }
   return "unknown";
 }
@@ -57,6 +60,7 @@ template <typename Scalar> struct SharedMapOptions {
   PoseSolver solver = PoseSolver::kMaximumLikelihood;
   StudySolverOptions study;        ///< for kStudyPairwise
   RobustOptions<Scalar> robust;    ///< for kRobust; robust.refine also serves kMaximumLikelihood
+  JointOptions<Scalar> joint;      ///< for kJoint
   GeometryGate geometry;           ///< for kClosedForm
   /// Two robots' placements of one unknown id conflict when their squared Mahalanobis distance
   /// (p1 - p2)^T (C1 + C2)^-1 (p1 - p2) exceeds the chi-square (2 dof) quantile of this probability.
@@ -94,14 +98,16 @@ Status qualifyPose(PoseEstimate<Scalar>& estimate, const SharedMapOptions<Scalar
   return {};
 }
 
-/// @brief Localize from correspondences with the solver @p options names.
+/// @brief Localize from correspondences with the solver @p options names (kJoint, which needs
+/// the whole map, localizes one robot as kRobust does).
 template <typename Scalar>
 Result<PoseEstimate<Scalar>> solvePose(const std::vector<Correspondence<Scalar>>& correspondences,
                                        const SharedMapOptions<Scalar>& options) {
   switch (options.solver) {
     case PoseSolver::kStudyPairwise: return solvePoseStudy(correspondences, options.study);
     case PoseSolver::kClosedForm: return solvePose2(correspondences, options.geometry);
-    case PoseSolver::kRobust: return solvePoseRobust(correspondences, options.robust);
+    case PoseSolver::kRobust:
+    case PoseSolver::kJoint: return solvePoseRobust(correspondences, options.robust);
     case PoseSolver::kMaximumLikelihood: break;
   }
   return solvePoseMaximumLikelihood(correspondences, options.robust.refine);
@@ -168,10 +174,37 @@ template <typename Scalar> class SharedMap {
     return {};
   }
 
+  /// @brief Record that robot @p observer saw robot @p target at @p p_robot (observer's frame,
+  /// covariance [m^2]). Only the joint solver uses sightings.
+  /// @return kUnknownRobot, kDuplicateId (a robot seeing itself), kNonFiniteInput, kInvalidCovariance
+  Status addSighting(const std::string& observer, const std::string& target, const Vector2<Scalar>& p_robot,
+                     const Matrix2<Scalar>& covariance) {
+    const auto indexOf = [&](const std::string& name) {
+      return static_cast<std::size_t>(std::find_if(robots_.begin(), robots_.end(),
+                                                   [&](const RobotEntry<Scalar>& robot) { return robot.name == name; }) -
+                                      robots_.begin());
+    };
+    const std::size_t from = indexOf(observer), to = indexOf(target);
+    if (from == robots_.size() || to == robots_.size()) return Error::kUnknownRobot;
+    if (from == to) return Error::kDuplicateId;
+    if (!p_robot.allFinite()) return Error::kNonFiniteInput;
+    if (const Status valid = checkCovariance(covariance); !valid) return valid.error();
+    sightings_.push_back({from, to, p_robot, covariance});
+    solved_ = false;
+    return {};
+  }
+
   /// @brief Localize every robot from the known landmarks it sees (qualifyPose() on each pose),
-  /// then place and fuse the unknown landmarks seen by localized robots. A robot that cannot be localized keeps the solver's error.
+  /// then place and fuse the unknown landmarks seen by localized robots. A robot that cannot be
+  /// localized keeps the solver's error. With PoseSolver::kJoint, solveJoint() estimates every
+  /// robot and unknown landmark at once, sightings included, and the poses and landmarks carry
+  /// its marginal covariances (then qualifyPose() without the variance factor).
   void solve(const SharedMapOptions<Scalar>& options = {}) {
     unknown_.clear();
+    if (options.solver == PoseSolver::kJoint) {
+      solveJointly(options);
+      return;
+    }
     std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> unknown_by_id;
     for (auto& robot : robots_) {
       const Association<Scalar> association = associate(known_, robot.observations);
@@ -229,6 +262,62 @@ template <typename Scalar> class SharedMap {
   }
 
  private:
+  void solveJointly(const SharedMapOptions<Scalar>& options) {
+    JointProblem<Scalar> problem;
+    problem.known = known_;
+    for (const auto& robot : robots_) problem.observations.push_back(robot.observations);
+    problem.sightings = sightings_;
+    JointOptions<Scalar> joint = options.joint;
+    joint.initialization = options.robust;
+    if (joint.marginals == JointMarginals::kNone) joint.marginals = JointMarginals::kAll;
+    const auto solution = solveJoint(problem, joint);
+    std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> unknown_by_id;
+    for (std::size_t r = 0; r < robots_.size(); ++r) {
+      auto& robot = robots_[r];
+      if (!solution) {
+        robot.estimate = solution.error();
+        continue;
+      }
+      const JointRobot<Scalar>& solved = solution->robots[r];
+      if (!solved.pose) {
+        robot.estimate = solved.pose.error();
+        continue;
+      }
+      PoseEstimate<Scalar> estimate;
+      estimate.T_map_robot = *solved.pose;
+      estimate.cov_pose = solved.covariance;
+      estimate.num_used = static_cast<int>(robot.observations.size());
+      estimate.iterations = solution->iterations;
+      SharedMapOptions<Scalar> quality = options;
+      quality.scale_by_fit = false;  // the joint cost is not this robot's
+      if (const Status qualified = qualifyPose(estimate, quality); !qualified) {
+        robot.estimate = qualified.error();
+        continue;
+      }
+      for (const auto& observation : robot.observations) {
+        if (known_.contains(observation.id)) continue;
+        auto& entry = unknown_by_id[observation.id];
+        entry.robots.push_back(robot.name);
+        entry.placements.push_back(projectToMap(estimate, observation));
+      }
+      estimate.cov_pose(2, 2) += options.heading_jitter_sigma * options.heading_jitter_sigma;
+      robot.estimate = estimate;
+    }
+    if (solution) {
+      for (const auto& landmark : solution->landmarks) {
+        const auto found = unknown_by_id.find(landmark.id);
+        if (!landmark.determined || found == unknown_by_id.end()) continue;
+        auto& entry = found->second;
+        entry.id = landmark.id;
+        entry.p_map = landmark.p_map;
+        entry.covariance = landmark.covariance;
+        applyArea(entry, options);
+        unknown_.push_back(std::move(entry));
+      }
+    }
+    solved_ = true;
+  }
+
   const RobotEntry<Scalar>* findRobot(const std::string& name) const {
     const auto it = std::find_if(robots_.begin(), robots_.end(),
                                  [&](const RobotEntry<Scalar>& robot) { return robot.name == name; });
@@ -307,6 +396,7 @@ template <typename Scalar> class SharedMap {
 
   KnownLandmarks<Scalar> known_;
   std::vector<RobotEntry<Scalar>> robots_;
+  std::vector<RobotSighting<Scalar>> sightings_;
   std::vector<UnknownLandmarkEstimate<Scalar>> unknown_;
   bool solved_ = false;
 };

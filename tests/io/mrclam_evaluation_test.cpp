@@ -125,6 +125,25 @@ TEST_CASE("comap on MR.CLAM Dataset 7, split A, with the calibrated noise model"
   CHECK(test::ofClass(elements, "bin").size() == 2 * bins->size());
 }
 
+TEST_CASE("the joint mode on Dataset 7, split A, localizes 1.5 times as many snapshots" * doctest::skip(noDataset7())) {
+  const auto dataset = io::readMrclamDataset(dataset7().string());
+  REQUIRE(dataset);
+  io::MrclamEvaluationOptions options;
+  const auto noise =
+      io::calibrateMrclamNoise(*dataset, [](int subject) { return io::isKnownInSplit(subject, io::MrclamSplit::kA); });
+  REQUIRE(noise);
+  options.noise = *noise;
+  const io::MrclamEvaluation independent = io::evaluateMrclam(*dataset, options);
+  options.map.solver = PoseSolver::kJoint;
+  const io::MrclamEvaluation joint = io::evaluateMrclam(*dataset, options);
+  MESSAGE("joint: localized " << joint.localized << " (independent " << independent.localized << "), median "
+                              << joint.position_median << " m, map " << joint.map.mean_error << " m");
+  CHECK(joint.localized >= 1.5 * independent.localized);
+  CHECK(joint.position_median <= 0.18);
+  CHECK(joint.map.landmarks.size() == 10);
+  CHECK(joint.map.mean_error <= 0.040);
+}
+
 TEST_CASE("noiseFitSvgString refuses to plot nothing") {
   CHECK_FALSE(io::noiseFitSvgString({}, {}, RangeBearingNoise<double>{}));
 }

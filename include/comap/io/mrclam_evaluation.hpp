@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace comap::io {
@@ -91,6 +92,9 @@ struct MrclamEvaluationOptions {
   SharedMapOptions<double> map;
   RangeBearingNoise<double> noise;  ///< turns each sighting into an Observation
   MrclamSnapshotOptions snapshots;
+  /// With PoseSolver::kJoint, a robot-to-robot sighting in one snapshot joins the seen robot's
+  /// snapshot that overlaps it in time within this margin [s].
+  double sighting_time_margin = 0.5;
   MrclamEvaluationOptions() {
     map.solver = PoseSolver::kRobust;
     map.scale_by_fit = true;
@@ -140,7 +144,7 @@ struct MrclamEvaluation {
   double coverage95 = 0.0;      ///< fraction of `poses` inside their 95 % position ellipse
   MrclamMapError map;           ///< fused over all snapshots of all robots
   MrclamMapError robot1_map;    ///< fused over robot 1's snapshots alone
-  int robot_sightings = 0;      ///< robot-to-robot sightings in the snapshots (counted, not used)
+  int robot_sightings = 0;      ///< robot-to-robot sightings in the snapshots (used by kJoint only)
   int unknown_barcodes = 0;     ///< measurements in the snapshots of barcodes without a subject
   /// The solved map of all snapshots: one robot per snapshot, named robotK@TIME.
   SharedMap<double> shared_map;
@@ -167,6 +171,7 @@ inline SharedMap<double> mrclamSharedMap(const MrclamDataset& dataset, const std
     if (!(covariance(0, 0) > 0.0 && covariance(1, 1) > 0.0)) covariance.setZero();
     (void)map.addKnownLandmark(landmark.subject, {landmark.x, landmark.y}, covariance);
   }
+  std::vector<std::string> names;
   for (std::size_t k = 0; k < snapshots.size(); ++k) {
     std::vector<Observation<double>> observations;
     for (const auto& sighting : snapshots[k]->landmarks) {
@@ -174,7 +179,24 @@ inline SharedMap<double> mrclamSharedMap(const MrclamDataset& dataset, const std
     }
     char name[48];
     std::snprintf(name, sizeof name, "robot%d@%.3f", snapshots[k]->robot, snapshots[k]->begin);
+    names.emplace_back(name);
     (void)map.addRobot(name, observations);
+  }
+  // A robot seen during a snapshot is tied to the seen robot's snapshot that overlaps it in time
+  // (within sighting_time_margin): both stood still then, so the sighting joins their poses.
+  for (std::size_t k = 0; k < snapshots.size(); ++k) {
+    for (const auto& sighting : snapshots[k]->robots) {
+      for (std::size_t m = 0; m < snapshots.size(); ++m) {
+        const MrclamSnapshot& target = *snapshots[m];
+        if (target.robot != sighting.subject || target.begin > snapshots[k]->end + options.sighting_time_margin ||
+            target.end < snapshots[k]->begin - options.sighting_time_margin) {
+          continue;
+        }
+        const Observation<double> seen = options.noise.observe(1, sighting.range, sighting.bearing);
+        (void)map.addSighting(names[k], names[m], seen.p_robot, seen.covariance);
+        break;
+      }
+    }
   }
   return map;
 }
@@ -210,7 +232,8 @@ inline MrclamMapError mrclamMapError(const MrclamDataset& dataset, const SharedM
 /// @brief Evaluate comap on @p dataset: every snapshot of every robot is one SharedMap robot
 /// (sightings turned into observations by options.noise), localized from the split's known
 /// landmarks with options.map.solver; the unknown landmarks are fused over all snapshots, and
-/// again over robot 1's alone. Poses and maps are scored against the groundtruth.
+/// again over robot 1's alone. With PoseSolver::kJoint all snapshots, unknown landmarks and
+/// robot-to-robot sightings are one estimate. Poses and maps are scored against the groundtruth.
 inline MrclamEvaluation evaluateMrclam(const MrclamDataset& dataset, const MrclamEvaluationOptions& options = {}) {
   MrclamEvaluation evaluation;
   const std::vector<MrclamSnapshot> snapshots = mrclamAllSnapshots(dataset, options.snapshots);

@@ -1,0 +1,76 @@
+// The joint solver on a synthetic fleet: ROBOTS robots among LANDMARKS landmarks (one in five
+// known) in a square of about 1 landmark per m^2; each robot sees its 2 nearest known and 3
+// nearest unknown landmarks (5 observations), 2 cm noise. Times one solve without marginals;
+// counters: robots localized, variables, and the process's peak resident memory so far
+// (run one size per process, --benchmark_filter, for a per-size figure).
+#include <comap/joint_solver.hpp>
+
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace {
+
+comap::JointProblem<double> makeFleet(int robots, int landmarks, unsigned seed) {
+  std::mt19937 rng(seed);
+  const double side = std::sqrt(static_cast<double>(landmarks));
+  std::uniform_real_distribution<double> coordinate(0.0, side), heading(-3.14159, 3.14159);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  std::vector<comap::Vector2<double>> points(static_cast<std::size_t>(landmarks));
+  comap::JointProblem<double> problem;
+  for (int j = 0; j < landmarks; ++j) {
+    points[static_cast<std::size_t>(j)] = {coordinate(rng), coordinate(rng)};
+    if (j % 5 == 0) (void)problem.known.add(j + 1, points[static_cast<std::size_t>(j)]);
+  }
+  for (int r = 0; r < robots; ++r) {
+    const comap::Pose2<double> pose{coordinate(rng), coordinate(rng), heading(rng)};
+    std::vector<std::pair<double, int>> known, unknown;
+    for (int j = 0; j < landmarks; ++j) {
+      const double d = (points[static_cast<std::size_t>(j)] - pose.translation()).squaredNorm();
+      (j % 5 == 0 ? known : unknown).emplace_back(d, j);
+    }
+    std::partial_sort(known.begin(), known.begin() + 2, known.end());
+    std::partial_sort(unknown.begin(), unknown.begin() + 3, unknown.end());
+    std::vector<comap::Observation<double>> observations;
+    for (const auto& list : {std::vector<std::pair<double, int>>(known.begin(), known.begin() + 2),
+                             std::vector<std::pair<double, int>>(unknown.begin(), unknown.begin() + 3)}) {
+      for (const auto& [distance, j] : list) {
+        const comap::Vector2<double> seen =
+            pose.inverse() * points[static_cast<std::size_t>(j)] + comap::Vector2<double>(noise(rng), noise(rng));
+        observations.push_back(comap::Observation<double>::fromPoint(j + 1, seen, 0.02));
+      }
+    }
+    problem.observations.push_back(observations);
+  }
+  return problem;
+}
+
+void BM_JointFleet(benchmark::State& state) {
+  const auto problem = makeFleet(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), 3);
+  comap::JointOptions<double> options;
+  options.marginals = comap::JointMarginals::kNone;
+  int localized = 0;
+  for (auto _ : state) {
+    const auto solution = comap::solveJoint(problem, options);
+    if (!solution) {
+      state.SkipWithError(comap::toString(solution.error()));
+      return;
+    }
+    localized = static_cast<int>(std::count_if(solution->robots.begin(), solution->robots.end(),
+                                               [](const auto& robot) { return robot.pose.has_value(); }));
+    benchmark::DoNotOptimize(solution->cost);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["localized"] = localized;
+  state.counters["peak_rss_MiB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+BENCHMARK(BM_JointFleet)->Args({100, 1000})->Args({100, 10000})->Args({1000, 1000})->Args({1000, 10000})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
