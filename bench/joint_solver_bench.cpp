@@ -1,12 +1,14 @@
 // The joint solver on a synthetic fleet: ROBOTS robots among LANDMARKS landmarks (one in five
 // known) in a square of about 1 landmark per m^2; each robot sees its 2 nearest known and 3
-// nearest unknown landmarks (5 observations), 2 cm noise. Times one solve without marginals;
-// counters: robots localized, variables, and the process's peak resident memory so far
-// (run one size per process, --benchmark_filter, for a per-size figure).
+// nearest unknown landmarks (5 observations), 2 cm noise. BM_JointFleet times one solve without
+// marginals, BM_JointFleetRobotMarginals one with every robot's marginal covariance. Counters:
+// robots localized, variables, and the heap one solve needs at its peak (bytes in use above what
+// was in use before it, heap_counter.hpp), in MiB and in bytes per observation.
 #include <comap/joint_solver.hpp>
 
+#include "heap_counter.hpp"
+
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <cmath>
@@ -49,28 +51,41 @@ comap::JointProblem<double> makeFleet(int robots, int landmarks, unsigned seed) 
   return problem;
 }
 
-void BM_JointFleet(benchmark::State& state) {
+void runFleet(benchmark::State& state, comap::JointMarginals marginals) {
   const auto problem = makeFleet(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), 3);
   comap::JointOptions<double> options;
-  options.marginals = comap::JointMarginals::kNone;
-  int localized = 0;
+  options.marginals = marginals;
+  int localized = 0, variables = 0;
+  std::size_t peak = 0;
   for (auto _ : state) {
+    comap::bench::resetHeapPeak();
+    const std::size_t before = comap::bench::heapInUse();
     const auto solution = comap::solveJoint(problem, options);
+    peak = std::max(peak, comap::bench::heapPeak() - before);
     if (!solution) {
       state.SkipWithError(comap::toString(solution.error()));
       return;
     }
     localized = static_cast<int>(std::count_if(solution->robots.begin(), solution->robots.end(),
                                                [](const auto& robot) { return robot.pose.has_value(); }));
+    variables = 3 * localized + 2 * static_cast<int>(std::count_if(solution->landmarks.begin(), solution->landmarks.end(),
+                                                                   [](const auto& landmark) { return landmark.determined; }));
     benchmark::DoNotOptimize(solution->cost);
   }
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
   state.counters["localized"] = localized;
-  state.counters["peak_rss_MiB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  state.counters["variables"] = variables;
+  if (comap::bench::heapCounted()) {
+    state.counters["heap_peak_MiB"] = static_cast<double>(peak) / (1024.0 * 1024.0);
+    state.counters["heap_B_per_obs"] = static_cast<double>(peak) / (5.0 * static_cast<double>(state.range(0)));
+  }
 }
 
-BENCHMARK(BM_JointFleet)->Args({100, 1000})->Args({100, 10000})->Args({1000, 1000})->Args({1000, 10000})
-    ->Unit(benchmark::kMillisecond);
+void BM_JointFleet(benchmark::State& state) { runFleet(state, comap::JointMarginals::kNone); }
+void BM_JointFleetRobotMarginals(benchmark::State& state) { runFleet(state, comap::JointMarginals::kRobots); }
+
+BENCHMARK(BM_JointFleet)
+    ->Args({100, 1000})->Args({100, 10000})->Args({300, 3000})->Args({1000, 1000})->Args({1000, 10000})
+    ->Args({3000, 30000})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_JointFleetRobotMarginals)->Args({100, 1000})->Args({1000, 10000})->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -57,12 +57,24 @@ endfunction()
 
 set(two_robots --known known.csv --robot bluenao=blue.csv --robot orangenao=orange.csv)
 comap_map_test(two_robots_ml EXIT 0 ARGS ${two_robots} --solver ml STDOUT expected_map.csv STDERR_EMPTY)
-comap_map_test(with_std EXIT 0 ARGS ${two_robots} --with-std STDOUT expected_map_with_std.csv)
+comap_map_test(with_std EXIT 0 ARGS ${two_robots} --solver ml --with-std STDOUT expected_map_with_std.csv)
+comap_map_test(joint_with_std EXIT 0 ARGS ${two_robots} --joint --with-std STDOUT_HAS "SigmaX" "Robot,orangenao,1.800,0.400,1.570,")
+set(three_robots ${two_robots} --robot violetnao=violet.csv)
+comap_map_test(joint_localizes_through_mapped_marks EXIT 0 ARGS ${three_robots} --joint
+               STDOUT expected_map_with_violet.csv STDERR_EMPTY)
+comap_map_test(default_solves_jointly_when_robots_share_a_mark EXIT 0 ARGS ${three_robots}
+               STDOUT expected_map_with_violet.csv)
+comap_map_test(joint_unreachable_robot EXIT 1
+               ARGS --known known.csv --robot bluenao=blue.csv --robot greynao=grey.csv --joint --out map.csv
+               FILE map.csv FILE_SAME expected_map_without_grey.csv
+               STDERR_HAS "robot 'greynao' (grey.csv) not localized: fewer than 2 known landmarks seen, and the joint solve cannot reach it")
+comap_map_test(alone_a_robot_with_one_known_landmark_is_not_localized EXIT 1 ARGS ${three_robots} --solver ml
+               STDERR_HAS "violetnao" STDOUT_HAS "Robot,bluenao")
 comap_map_test(out_file EXIT 0 ARGS ${two_robots} --out map.csv STDOUT_EMPTY
                FILE map.csv FILE_SAME expected_map.csv NO_FILES map.csv.tmp)
 comap_map_test(svg_file EXIT 0 ARGS ${two_robots} --svg map.svg STDOUT expected_map.csv
                FILE map.svg FILE_HAS "<svg" "bluenao" "orangenao" "</svg>" NO_FILES map.svg.tmp)
-foreach(solver robust closed pairwise)
+foreach(solver robust closed pairwise joint auto)
   comap_map_test(${solver}_solver_maps_noise_free_data EXIT 0 ARGS ${two_robots} --solver=${solver} STDOUT expected_map.csv)
 endforeach()
 comap_map_test(robot_sees_one_known_landmark EXIT 1
@@ -84,7 +96,7 @@ comap_map_test(duplicate_robot_name EXIT 2 ARGS --known known.csv --robot nao=bl
 comap_map_test(bad_option EXIT 2 ARGS ${two_robots} --frobnicate
                STDERR_HAS "comap-map: unknown option '--frobnicate'" "Try 'comap-map --help'." STDOUT_EMPTY)
 comap_map_test(bad_solver EXIT 2 ARGS ${two_robots} --solver best
-               STDERR_HAS "unknown solver 'best' (expected ml, closed, pairwise or robust)" STDOUT_EMPTY)
+               STDERR_HAS "unknown solver 'best' (expected auto, joint, ml, closed, pairwise or robust)" STDOUT_EMPTY)
 comap_map_test(missing_known EXIT 2 ARGS --robot bluenao=blue.csv STDERR_HAS "missing '--known FILE'" STDOUT_EMPTY)
 comap_map_test(help EXIT 0 ARGS --help STDOUT_HAS "Usage: comap-map --known FILE --robot NAME=FILE"
                "Exit status:" "sigma_range" STDERR_EMPTY)

@@ -51,7 +51,9 @@ int main() {
     return 1;
   }
   comap::SharedMap<double> ml_map = *study_map;  // same detections, solved again
-  ml_map.solve();                                // default: maximum likelihood
+  comap::SharedMapOptions<double> ml;
+  ml.solver = comap::PoseSolver::kMaximumLikelihood;
+  ml_map.solve(ml);
   const comap::SharedMap<double>* maps[2] = {&*study_map, &ml_map};
 
   std::printf("comap demo: %s, %.2f m x %.2f m area, origin bottom-left\n", scenario.name.c_str(), kAreaSide,

@@ -101,6 +101,7 @@ const char* methodName(comap::PoseSolver solver) {
     case comap::PoseSolver::kMaximumLikelihood: return "ml";
     case comap::PoseSolver::kRobust: return "robust";
     case comap::PoseSolver::kJoint: return "joint";
+    case comap::PoseSolver::kAuto: return "auto";
   }
   return "?";
 }
@@ -112,6 +113,7 @@ const char* methodLabel(comap::PoseSolver solver) {
     case comap::PoseSolver::kMaximumLikelihood: return "comap maximum likelihood";
     case comap::PoseSolver::kRobust: return "comap misread-proof";
     case comap::PoseSolver::kJoint: return "comap joint";
+    case comap::PoseSolver::kAuto: return "comap joint when shared, else ML";
   }
   return "?";
 }

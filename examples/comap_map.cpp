@@ -23,7 +23,8 @@ constexpr int kExitBadInput = 2;
 constexpr int kExitCannotWrite = 3;
 
 const char* const kHelp = R"(Usage: comap-map --known FILE --robot NAME=FILE [--robot NAME=FILE ...]
-                 [--solver ml|closed|pairwise|robust] [--out FILE] [--svg FILE] [--with-std]
+                 [--solver auto|joint|ml|closed|pairwise|robust] [--joint] [--out FILE]
+                 [--svg FILE] [--with-std]
                  [--precision N]
 
 Localize each robot from the known landmarks it observed, place the unknown landmarks it
@@ -32,9 +33,14 @@ observed in the map, fuse the robots' placements, and print the shared map as CS
 Options:
   --known FILE          known landmarks, map frame (required)
   --robot NAME=FILE     one robot's observations, robot frame (at least one; NAME unique)
-  --solver NAME         pose solver: ml (default) maximum likelihood with full covariances;
-                        closed  closed form, isotropic noise; pairwise  the study's pair
-                        averaging; robust  ml on the consensus set, misread ids rejected
+  --solver NAME         pose solver: auto (default) joint when two robots see one unknown
+                        landmark, else ml; joint  every robot and unknown landmark in one
+                        estimate, so a robot seeing one known landmark and marks the others
+                        mapped is localized; ml  each robot alone, maximum likelihood with
+                        full covariances; closed  closed form, isotropic noise; pairwise
+                        the study's pair averaging; robust  ml on the consensus set,
+                        misread ids rejected
+  --joint               the same as --solver joint
   --out FILE            write the map CSV to FILE instead of standard output
   --svg FILE            also draw the map as SVG (landmarks, robots, 95 % ellipses)
   --with-std            add the columns SigmaX, SigmaY [m] and SigmaOrientation [rad]
@@ -80,7 +86,7 @@ struct RobotArgument {
 struct Arguments {
   std::string known_file;
   std::vector<RobotArgument> robots;
-  comap::PoseSolver solver = comap::PoseSolver::kMaximumLikelihood;
+  comap::PoseSolver solver = comap::PoseSolver::kAuto;
   std::string out_file;
   std::string svg_file;
   bool with_std = false;
@@ -117,6 +123,11 @@ bool parseArguments(int argc, char** argv, Arguments& arguments) {
       arguments.with_std = true;
       continue;
     }
+    if (option == "--joint") {
+      if (has_value) return usageError("option '--joint' takes no value");
+      arguments.solver = comap::PoseSolver::kJoint;
+      continue;
+    }
     if (option != "--known" && option != "--robot" && option != "--solver" && option != "--out" && option != "--svg" &&
         option != "--precision") {
       return usageError("unknown option '" + option + "'");
@@ -141,14 +152,14 @@ bool parseArguments(int argc, char** argv, Arguments& arguments) {
       arguments.robots.push_back(robot);
     } else if (option == "--solver") {
       bool known = false;
-      for (const auto solver : {comap::PoseSolver::kMaximumLikelihood, comap::PoseSolver::kClosedForm,
-                                comap::PoseSolver::kStudyPairwise, comap::PoseSolver::kRobust}) {
+      for (const auto solver : {comap::PoseSolver::kAuto, comap::PoseSolver::kJoint, comap::PoseSolver::kMaximumLikelihood,
+                                comap::PoseSolver::kClosedForm, comap::PoseSolver::kStudyPairwise, comap::PoseSolver::kRobust}) {
         if (value == comap::toString(solver)) {
           arguments.solver = solver;
           known = true;
         }
       }
-      if (!known) return usageError("unknown solver '" + value + "' (expected ml, closed, pairwise or robust)");
+      if (!known) return usageError("unknown solver '" + value + "' (expected auto, joint, ml, closed, pairwise or robust)");
     } else if (option == "--precision") {
       if (value.size() != 1 || value[0] < '0' || value[0] > '9') {
         return usageError("'--precision " + value + "': expected a digit from 0 to 9");
@@ -191,7 +202,10 @@ bool reportRobots(const comap::SharedMap<double>& map, const std::vector<RobotAr
       const std::string seen = known_seen.empty() ? "it sees no known landmark"
                                                   : "it sees " + std::to_string(known_seen.size()) + ": " + joinIds(known_seen);
       const std::size_t others = robot.observations.size() - known_seen.size();
-      complain(who + " not localized: " + comap::toString(robot.estimate.error()) + " (" + seen + "); left out of the map" +
+      const bool joint = map.solverUsed() == comap::PoseSolver::kJoint;
+      const std::string why = std::string(comap::toString(robot.estimate.error())) +
+                              (joint ? ", and the joint solve cannot reach it through the others' landmarks" : "");
+      complain(who + " not localized: " + why + " (" + seen + "); left out of the map" +
                (others > 0 ? " with its " + std::to_string(others) + " other observation(s)" : ""));
     } else if (!robot.estimate->rejected.empty()) {
       complain("note: " + who + " localized without known landmark(s) " + joinIds(robot.estimate->rejected) +
@@ -266,7 +280,7 @@ int main(int argc, char** argv) {
   std::string svg;
   if (!arguments.svg_file.empty()) {
     comap::io::MapSvgOptions svg_options;
-    svg_options.title = std::string("comap-map: ") + comap::toString(arguments.solver) + " solver";
+    svg_options.title = std::string("comap-map: ") + comap::toString(map.solverUsed()) + " solver";
     auto drawn = comap::io::mapSvgString(map, {}, svg_options);
     if (!drawn) {
       complain(arguments.svg_file + ": cannot draw the map: " + comap::toString(drawn.error()) + " (nothing written)");

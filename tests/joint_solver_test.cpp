@@ -121,6 +121,65 @@ TEST_CASE("the joint errors are within 15 percent of the Cramer-Rao bound of the
   }
 }
 
+TEST_CASE("the marginals at the truth equal the inverse Fisher information of the full problem") {
+  // The bound computed independently of the solver: a numerical Jacobian of every observation
+  // (22 rows) by every variable (3 robots x 3, landmarks 10 and 11 x 2), J^T W J inverted.
+  const ThreeRobots<double> scene;
+  const double sigma = 0.03;
+  const auto at_truth = comap::solveJoint(scene.problem(sigma, nullptr));
+  REQUIRE(at_truth);
+  Eigen::Matrix<double, 13, 1> truth;
+  for (int r = 0; r < 3; ++r) truth.segment<3>(3 * r) << scene.poses[r].x, scene.poses[r].y, scene.poses[r].heading;
+  truth.segment<2>(9) = scene.unknown[0];
+  truth.segment<2>(11) = scene.unknown[1];
+  const auto predict = [&](const Eigen::Matrix<double, 13, 1>& v) {
+    Eigen::Matrix<double, 22, 1> out;
+    int row = 0;
+    for (int r = 0; r < 3; ++r) {
+      const comap::Pose2<double> pose{v(3 * r), v(3 * r + 1), v(3 * r + 2)};
+      for (const comap::LandmarkId id : scene.seen[static_cast<std::size_t>(r)]) {
+        const Vector2<double> p = id >= 10 ? Vector2<double>(v.segment<2>(9 + 2 * (id - 10))) : scene.point(id);
+        out.segment<2>(row) = pose.inverse() * p;
+        row += 2;
+      }
+    }
+    return out;
+  };
+  const auto jacobian = test::numericalJacobian<22, 13>(predict, truth);
+  const Eigen::Matrix<double, 13, 13> bound = (jacobian.transpose() * jacobian / (sigma * sigma)).inverse();
+  for (std::size_t r = 0; r < 3; ++r) {
+    const int o = 3 * static_cast<int>(r);
+    CHECK((at_truth->robots[r].covariance - bound.block<3, 3>(o, o)).norm() <= 1e-6 * bound.block<3, 3>(o, o).norm());
+  }
+  for (std::size_t j = 0; j < 2; ++j) {
+    const int o = 9 + 2 * static_cast<int>(j);
+    CHECK((at_truth->landmarks[j].covariance - bound.block<2, 2>(o, o)).norm() <= 1e-6 * bound.block<2, 2>(o, o).norm());
+  }
+}
+
+TEST_CASE("only the marginals asked for are computed, and they equal the full ones") {
+  const ThreeRobots<double> scene;
+  const auto problem = scene.problem(0.02, nullptr);
+  const auto all = comap::solveJoint(problem);
+  comap::JointOptions<double> options;
+  options.marginals = comap::JointMarginals::kRequested;
+  options.marginal_robots = {2, 9};       // 9: no such robot, ignored
+  options.marginal_landmarks = {11, 99};  // 99: no such landmark, ignored
+  const auto some = comap::solveJoint(problem, options);
+  REQUIRE(all);
+  REQUIRE(some);
+  CHECK(some->robots[0].covariance.isZero(0.0));
+  CHECK(some->robots[1].covariance.isZero(0.0));
+  CHECK(some->robots[2].covariance.isApprox(all->robots[2].covariance, 1e-12));
+  CHECK(some->landmarks[0].covariance.isZero(0.0));
+  CHECK(some->landmarks[1].covariance.isApprox(all->landmarks[1].covariance, 1e-12));
+  options.marginals = comap::JointMarginals::kRobots;
+  const auto robots = comap::solveJoint(problem, options);
+  REQUIRE(robots);
+  CHECK(robots->robots[0].covariance.isApprox(all->robots[0].covariance, 1e-12));
+  CHECK(robots->landmarks[1].covariance.isZero(0.0));
+}
+
 TEST_CASE("robot-to-robot sightings localize a robot that sees one known landmark") {
   ThreeRobots<double> scene;
   auto problem = scene.problem(0.02, nullptr);

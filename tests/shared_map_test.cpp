@@ -87,8 +87,12 @@ TEST_CASE_TEMPLATE("SharedMap localizes two robots and maps unknown landmarks ex
 
   CHECK_FALSE(map.solved());
   CHECK(map.unknownLandmarks().empty());
-  map.solve();
+  CHECK(map.sharesInformation());  // both see 100
+  comap::SharedMapOptions<Scalar> independent;
+  independent.solver = comap::PoseSolver::kMaximumLikelihood;
+  map.solve(independent);
   CHECK(map.solved());
+  CHECK(std::string(comap::toString(map.solverUsed())) == "ml");
 
   const auto alpha_pose = map.robotPose("alpha");
   const auto beta_pose = map.robotPose("beta");
@@ -248,7 +252,9 @@ TEST_CASE_TEMPLATE("SharedMap keeps a robot that sees one known landmark unlocal
     CHECK(test::errorOf(map.robotPose("lost")) == comap::Error::kRobotNotLocalized);
   }
   SUBCASE("after solve()") {
-    map.solve();
+    comap::SharedMapOptions<Scalar> independent;
+    independent.solver = comap::PoseSolver::kMaximumLikelihood;
+    map.solve(independent);
     CHECK(test::errorOf(map.robotPose("lost")) == comap::Error::kTooFewLandmarks);
     const auto alpha_pose = map.robotPose("alpha");
     REQUIRE(alpha_pose);
@@ -261,6 +267,16 @@ TEST_CASE_TEMPLATE("SharedMap keeps a robot that sees one known landmark unlocal
     CHECK(unknown[1].id == 101);
     CHECK(test::near(unknown[1].p_map, alpha_only, tol));
     CHECK(findUnknown(map, 103) == nullptr);
+  }
+  SUBCASE("by default the map solves jointly: the shared mark 100 localizes the lost robot") {
+    map.solve();
+    CHECK(std::string(comap::toString(map.solverUsed())) == "joint");
+    const auto lost_pose = map.robotPose("lost");
+    REQUIRE(lost_pose);
+    CHECK(test::near(lost_pose->T_map_robot, lost, Scalar(sizeof(Scalar) >= 8 ? 1e-8 : 1e-3)));
+    const auto* only_lost = findUnknown(map, 103);
+    REQUIRE(only_lost != nullptr);
+    CHECK(test::near(only_lost->p_map, lost_only, Scalar(sizeof(Scalar) >= 8 ? 1e-8 : 1e-3)));
   }
 }
 
@@ -344,20 +360,31 @@ comap::SharedMap<Scalar> mapOfLandmark9(int robots, const std::vector<int>& misp
 
 TEST_CASE_TEMPLATE("a majority of agreeing placements is fused and the odd one listed as an outlier", Scalar, float, double) {
   auto map = mapOfLandmark9<Scalar>(5, {3}, Scalar(0.01));
-  map.solve();
-  const auto* landmark = findUnknown(map, 9);
-  REQUIRE(landmark != nullptr);
-  CHECK_FALSE(landmark->conflict);
-  REQUIRE(landmark->outliers.size() == 1);
-  CHECK(landmark->outliers[0] == 3);
-  CHECK(test::near(landmark->p_map, comap::Vector2<Scalar>(Scalar(1), Scalar(1.5)), Scalar(sizeof(Scalar) >= 8 ? 1e-6 : 1e-3)));
-  // Fused from 4 placements: below each one's covariance.
-  CHECK(landmark->covariance.trace() < landmark->placements[0].covariance.trace());
+  const Scalar tol = Scalar(sizeof(Scalar) >= 8 ? 1e-6 : 1e-3);
+  for (const auto solver : {comap::PoseSolver::kMaximumLikelihood, comap::PoseSolver::kJoint}) {
+    CAPTURE(comap::toString(solver));
+    comap::SharedMapOptions<Scalar> options;
+    options.solver = solver;
+    map.solve(options);
+    const auto* landmark = findUnknown(map, 9);
+    REQUIRE(landmark != nullptr);
+    CHECK_FALSE(landmark->conflict);
+    REQUIRE(landmark->outliers.size() == 1);
+    CHECK(landmark->outliers[0] == 3);
+    CHECK(test::near(landmark->p_map, comap::Vector2<Scalar>(Scalar(1), Scalar(1.5)), tol));
+    // Fused from 4 placements: below each one's covariance.
+    CHECK(landmark->covariance.trace() < landmark->placements[0].covariance.trace());
+    // The misread left out, robot r3's pose is as exact as the others'.
+    REQUIRE(map.robotPose("r3"));
+    CHECK(test::near(map.robotPose("r3")->T_map_robot, betaPose<Scalar>(), tol));
+  }
 }
 
 TEST_CASE_TEMPLATE("two placements that disagree stay a conflict with the most certain kept", Scalar, float, double) {
   auto map = mapOfLandmark9<Scalar>(2, {1}, Scalar(0.01));
+  CHECK(map.sharesInformation());
   map.solve();
+  CHECK(std::string(comap::toString(map.solverUsed())) == "joint");
   const auto* landmark = findUnknown(map, 9);
   REQUIRE(landmark != nullptr);
   CHECK(landmark->conflict);
@@ -425,9 +452,10 @@ TEST_CASE_TEMPLATE("the joint solver localizes a robot through landmarks the oth
   REQUIRE(map.addRobot("alpha", alpha_seen));
   REQUIRE(map.addRobot("beta", beta_seen));
   REQUIRE(map.addRobot("gamma", gamma_seen));
-  map.solve();
-  CHECK(test::errorOf(map.robotPose("gamma")) == comap::Error::kTooFewLandmarks);
   comap::SharedMapOptions<Scalar> options;
+  options.solver = comap::PoseSolver::kMaximumLikelihood;
+  map.solve(options);
+  CHECK(test::errorOf(map.robotPose("gamma")) == comap::Error::kTooFewLandmarks);
   options.solver = comap::PoseSolver::kJoint;
   map.solve(options);
   const Scalar tol = Scalar(sizeof(Scalar) >= 8 ? 1e-8 : 1e-3);

@@ -45,11 +45,17 @@ template <typename Scalar> struct JointProblem {
 };
 
 /// Which marginal covariances solveJoint() computes (each costs one sparse solve per variable).
-enum class JointMarginals { kAll, kRobots, kNone };
+enum class JointMarginals {
+  kAll,        ///< every robot and every unknown landmark
+  kRobots,     ///< every robot, no landmark
+  kRequested,  ///< only JointOptions::marginal_robots and marginal_landmarks
+  kNone,
+};
 
 /// Options of solveJoint().
 template <typename Scalar> struct JointOptions {
-  int max_iterations = 30;
+  /// Levenberg-Marquardt steps at most (MR.CLAM's 1 600 snapshots converge in about 50).
+  int max_iterations = 100;
   /// Huber loss on the whitened residual norm s = sqrt(e^T W e): s^2 up to this, 2 k s - k^2
   /// beyond, so a misread pulls linearly instead of quadratically. 2.4477 is the 95 % chi-square
   /// quantile of 2 degrees of freedom, sqrt(5.991); infinity turns the loss off.
@@ -57,6 +63,8 @@ template <typename Scalar> struct JointOptions {
   /// Converged when the cost drops by less than this fraction in a step.
   Scalar relative_cost_tolerance = sizeof(Scalar) >= 8 ? Scalar(1e-12) : Scalar(1e-6);
   JointMarginals marginals = JointMarginals::kAll;
+  std::vector<std::size_t> marginal_robots;   ///< robot indices, for JointMarginals::kRequested
+  std::vector<LandmarkId> marginal_landmarks;  ///< unknown landmark ids, for kRequested
   RobustOptions<Scalar> initialization;  ///< solvePoseRobust() settings of the initialization
 };
 
@@ -394,18 +402,35 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     return component_of_root.emplace(root, static_cast<int>(component_of_root.size())).first->second;
   };
 
-  // Marginal covariances: columns of H^-1 for each variable's block.
-  const bool want_robots = options.marginals != JointMarginals::kNone;
-  const bool want_landmarks = options.marginals == JointMarginals::kAll;
-  if (size > 0 && (want_robots || want_landmarks)) {
+  // Marginal covariances: the diagonal blocks of H^-1, one sparse solve per column asked for.
+  std::vector<bool> robot_wanted(robot_count, options.marginals == JointMarginals::kAll ||
+                                                  options.marginals == JointMarginals::kRobots);
+  std::vector<bool> landmark_wanted(solution.landmarks.size(), options.marginals == JointMarginals::kAll);
+  if (options.marginals == JointMarginals::kRequested) {
+    for (const std::size_t r : options.marginal_robots) {
+      if (r < robot_count) robot_wanted[r] = true;
+    }
+    for (const LandmarkId id : options.marginal_landmarks) {
+      if (const auto found = landmark_index.find(id); found != landmark_index.end()) {
+        landmark_wanted[static_cast<std::size_t>(found->second)] = true;
+      }
+    }
+  }
+  const bool any_wanted = std::find(robot_wanted.begin(), robot_wanted.end(), true) != robot_wanted.end() ||
+                          std::find(landmark_wanted.begin(), landmark_wanted.end(), true) != landmark_wanted.end();
+  if (size > 0 && any_wanted) {
     ldlt.compute(hessian);
     if (ldlt.info() != Eigen::Success) return Error::kNoConvergence;
   }
+  Vector unit = Vector::Zero(size);
   const auto marginal = [&](int offset, int dimension) {
-    Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> unit = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(size, dimension);
-    for (int d = 0; d < dimension; ++d) unit(offset + d, d) = Scalar(1);
-    const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> columns = ldlt.solve(unit);
-    return columns.block(offset, 0, dimension, dimension).eval();
+    Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> block(dimension, dimension);
+    for (int d = 0; d < dimension; ++d) {
+      unit(offset + d) = Scalar(1);
+      block.col(d) = ldlt.solve(unit).segment(offset, dimension);
+      unit(offset + d) = Scalar(0);
+    }
+    return block;
   };
   for (std::size_t r = 0; r < robot_count; ++r) {
     auto& robot = solution.robots[r];
@@ -413,7 +438,7 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     const int o = robot_offset[r];
     robot.pose = Pose2<Scalar>{x(o), x(o + 1), x(o + 2)};
     robot.component = componentOf(static_cast<int>(r));
-    if (want_robots) robot.covariance = marginal(o, 3);
+    if (robot_wanted[r]) robot.covariance = marginal(o, 3);
   }
   for (std::size_t j = 0; j < solution.landmarks.size(); ++j) {
     auto& landmark = solution.landmarks[j];
@@ -421,7 +446,7 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     landmark.determined = true;
     landmark.p_map = x.template segment<2>(landmark_offset[j]);
     landmark.component = componentOf(static_cast<int>(robot_count + j));
-    if (want_landmarks) landmark.covariance = marginal(landmark_offset[j], 2);
+    if (landmark_wanted[j]) landmark.covariance = marginal(landmark_offset[j], 2);
   }
   solution.components = static_cast<int>(component_of_root.size());
   return solution;

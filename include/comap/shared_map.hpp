@@ -22,8 +22,10 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <unordered_set>
+#include <utility>
 #include <vector>
 
 namespace comap {
@@ -32,12 +34,15 @@ namespace comap {
 enum class PoseSolver {
   kStudyPairwise,      ///< solvePoseStudy(): the study's pair averaging
   kClosedForm,         ///< solvePose2(): optimal for isotropic noise, one pass
-  kMaximumLikelihood,  ///< solvePoseMaximumLikelihood(): full covariances, Gauss-Newton (default)
+  kMaximumLikelihood,  ///< solvePoseMaximumLikelihood(): full covariances, Gauss-Newton
   kRobust,             ///< solvePoseRobust(): ML on the consensus, misread ids rejected
   kJoint,              ///< solveJoint(): all robots and unknown landmarks in one estimate
+  /// kJoint when robots share information (two see one unknown landmark, or a sighting was
+  /// added), kMaximumLikelihood otherwise (the default of SharedMapOptions)
+  kAuto,
 };
 
-/// @return "pairwise", "closed", "ml", "robust" or "joint", the solver's name in tools and tables.
+/// @return "pairwise", "closed", "ml", "robust", "joint" or "auto", the solver's name in tools.
 constexpr const char* toString(PoseSolver solver) noexcept {
   switch (solver) {
     case PoseSolver::kStudyPairwise: return "pairwise";
@@ -45,6 +50,7 @@ constexpr const char* toString(PoseSolver solver) noexcept {
     case PoseSolver::kMaximumLikelihood: return "ml";
     case PoseSolver::kRobust: return "robust";
     case PoseSolver::kJoint: return "joint";
+    case PoseSolver::kAuto: return "auto";
   }
   return "unknown";
 }
@@ -57,10 +63,10 @@ enum class AreaPolicy {
 
 /// Options of SharedMap::solve().
 template <typename Scalar> struct SharedMapOptions {
-  PoseSolver solver = PoseSolver::kMaximumLikelihood;
+  PoseSolver solver = PoseSolver::kAuto;
   StudySolverOptions study;        ///< for kStudyPairwise
   RobustOptions<Scalar> robust;    ///< for kRobust; robust.refine also serves kMaximumLikelihood
-  JointOptions<Scalar> joint;      ///< for kJoint
+  JointOptions<Scalar> joint;      ///< for kJoint (marginals: always all; initialization: robust)
   GeometryGate geometry;           ///< for kClosedForm
   /// Two robots' placements of one unknown id conflict when their squared Mahalanobis distance
   /// (p1 - p2)^T (C1 + C2)^-1 (p1 - p2) exceeds the chi-square (2 dof) quantile of this probability.
@@ -99,7 +105,7 @@ Status qualifyPose(PoseEstimate<Scalar>& estimate, const SharedMapOptions<Scalar
 }
 
 /// @brief Localize from correspondences with the solver @p options names (kJoint, which needs
-/// the whole map, localizes one robot as kRobust does).
+/// the whole map, localizes one robot as kRobust does; kAuto as kMaximumLikelihood).
 template <typename Scalar>
 Result<PoseEstimate<Scalar>> solvePose(const std::vector<Correspondence<Scalar>>& correspondences,
                                        const SharedMapOptions<Scalar>& options) {
@@ -108,7 +114,8 @@ Result<PoseEstimate<Scalar>> solvePose(const std::vector<Correspondence<Scalar>>
     case PoseSolver::kClosedForm: return solvePose2(correspondences, options.geometry);
     case PoseSolver::kRobust:
     case PoseSolver::kJoint: return solvePoseRobust(correspondences, options.robust);
-    case PoseSolver::kMaximumLikelihood: break;
+    case PoseSolver::kMaximumLikelihood:
+    case PoseSolver::kAuto: break;
   }
   return solvePoseMaximumLikelihood(correspondences, options.robust.refine);
 }
@@ -179,12 +186,7 @@ template <typename Scalar> class SharedMap {
   /// @return kUnknownRobot, kDuplicateId (a robot seeing itself), kNonFiniteInput, kInvalidCovariance
   Status addSighting(const std::string& observer, const std::string& target, const Vector2<Scalar>& p_robot,
                      const Matrix2<Scalar>& covariance) {
-    const auto indexOf = [&](const std::string& name) {
-      return static_cast<std::size_t>(std::find_if(robots_.begin(), robots_.end(),
-                                                   [&](const RobotEntry<Scalar>& robot) { return robot.name == name; }) -
-                                      robots_.begin());
-    };
-    const std::size_t from = indexOf(observer), to = indexOf(target);
+    const std::size_t from = robotIndex(observer), to = robotIndex(target);
     if (from == robots_.size() || to == robots_.size()) return Error::kUnknownRobot;
     if (from == to) return Error::kDuplicateId;
     if (!p_robot.allFinite()) return Error::kNonFiniteInput;
@@ -196,12 +198,20 @@ template <typename Scalar> class SharedMap {
 
   /// @brief Localize every robot from the known landmarks it sees (qualifyPose() on each pose),
   /// then place and fuse the unknown landmarks seen by localized robots. A robot that cannot be
-  /// localized keeps the solver's error. With PoseSolver::kJoint, solveJoint() estimates every
-  /// robot and unknown landmark at once, sightings included, and the poses and landmarks carry
-  /// its marginal covariances (then qualifyPose() without the variance factor).
+  /// localized keeps the solver's error. With PoseSolver::kJoint (and kAuto when robots share
+  /// an unknown landmark or sightings), solveJoint() estimates every robot and unknown landmark
+  /// at once, sightings included; the poses and landmarks carry its marginal covariances (then
+  /// qualifyPose() without the variance factor); a robot it cannot reach keeps the error its
+  /// own known landmarks give (e.g. kTooFewLandmarks). The placements with the joint poses go through
+  /// the fusion gate; the observations it leaves out (`outliers`; all of a `conflict`'s) are
+  /// dropped and the joint problem solved once more without them.
   void solve(const SharedMapOptions<Scalar>& options = {}) {
     unknown_.clear();
-    if (options.solver == PoseSolver::kJoint) {
+    solver_used_ = options.solver;
+    if (solver_used_ == PoseSolver::kAuto) {
+      solver_used_ = sharesInformation() ? PoseSolver::kJoint : PoseSolver::kMaximumLikelihood;
+    }
+    if (solver_used_ == PoseSolver::kJoint) {
       solveJointly(options);
       return;
     }
@@ -231,6 +241,24 @@ template <typename Scalar> class SharedMap {
   }
 
   bool solved() const { return solved_; }
+  /// The solver the last solve() ran, kAuto resolved to kJoint or kMaximumLikelihood.
+  PoseSolver solverUsed() const { return solver_used_; }
+  /// True when two robots observed one unknown landmark or a sighting was added: what kAuto
+  /// solves jointly.
+  bool sharesInformation() const {
+    if (!sightings_.empty()) return true;
+    std::unordered_set<LandmarkId> seen;
+    for (const auto& robot : robots_) {
+      std::unordered_set<LandmarkId> own;
+      for (const auto& observation : robot.observations) {
+        if (known_.contains(observation.id)) continue;
+        if (seen.count(observation.id) != 0) return true;
+        own.insert(observation.id);
+      }
+      seen.insert(own.begin(), own.end());
+    }
+    return false;
+  }
   const KnownLandmarks<Scalar>& knownLandmarks() const { return known_; }
   const std::vector<RobotEntry<Scalar>>& robots() const { return robots_; }
   /// Sorted by id; empty before solve().
@@ -263,59 +291,122 @@ template <typename Scalar> class SharedMap {
 
  private:
   void solveJointly(const SharedMapOptions<Scalar>& options) {
-    JointProblem<Scalar> problem;
-    problem.known = known_;
-    for (const auto& robot : robots_) problem.observations.push_back(robot.observations);
-    problem.sightings = sightings_;
     JointOptions<Scalar> joint = options.joint;
     joint.initialization = options.robust;
-    if (joint.marginals == JointMarginals::kNone) joint.marginals = JointMarginals::kAll;
-    const auto solution = solveJoint(problem, joint);
+    joint.marginals = JointMarginals::kAll;
+    const Scalar gate = chiSquare2Quantile(options.fusion_gate_probability);
+    // (landmark id, robot index) pairs the first pass's fusion gate left out.
+    std::set<std::pair<LandmarkId, std::size_t>> left_out;
     std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> unknown_by_id;
+    for (int pass = 0; pass < 2; ++pass) {
+      JointProblem<Scalar> problem;
+      problem.known = known_;
+      for (std::size_t r = 0; r < robots_.size(); ++r) {
+        problem.observations.emplace_back();
+        for (const auto& observation : robots_[r].observations) {
+          if (left_out.count({observation.id, r}) == 0) problem.observations.back().push_back(observation);
+        }
+      }
+      problem.sightings = sightings_;
+      const auto solution = solveJoint(problem, joint);
+      if (!solution) {
+        for (auto& robot : robots_) robot.estimate = solution.error();
+        solved_ = true;
+        return;
+      }
+      unknown_by_id = placeWithJointPoses(*solution, left_out, options);
+      for (auto& [id, entry] : unknown_by_id) {
+        fusePlacements(entry, gate);
+        if (pass == 1) continue;
+        for (std::size_t k = 0; k < entry.placements.size(); ++k) {
+          const bool outlier = std::find(entry.outliers.begin(), entry.outliers.end(), k) != entry.outliers.end();
+          if (entry.conflict || outlier) left_out.insert({id, robotIndex(entry.robots[k])});
+        }
+      }
+      if (pass == 0 && !left_out.empty()) continue;
+      for (auto& [id, entry] : unknown_by_id) {
+        if (pass == 1) markLeftOut(entry, left_out);
+        if (entry.conflict) continue;
+        const auto& landmarks = solution->landmarks;
+        const auto solved = std::lower_bound(landmarks.begin(), landmarks.end(), id,
+                                             [](const JointLandmark<Scalar>& landmark, LandmarkId value) { return landmark.id < value; });
+        if (solved != landmarks.end() && solved->id == id && solved->determined) {
+          entry.p_map = solved->p_map;
+          entry.covariance = solved->covariance;
+        }
+      }
+      break;
+    }
+    for (auto& [id, entry] : unknown_by_id) {
+      applyArea(entry, options);
+      unknown_.push_back(std::move(entry));
+    }
+    for (auto& robot : robots_) {
+      if (robot.estimate) robot.estimate->cov_pose(2, 2) += options.heading_jitter_sigma * options.heading_jitter_sigma;
+    }
+    solved_ = true;
+  }
+
+  /// Each robot's pose from @p solution (qualified), and every unknown landmark a localized robot
+  /// observed, with each such robot's placement (those @p left_out of the solve included).
+  std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> placeWithJointPoses(
+      const JointSolution<Scalar>& solution, const std::set<std::pair<LandmarkId, std::size_t>>& left_out,
+      const SharedMapOptions<Scalar>& options) {
+    std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> unknown_by_id;
+    SharedMapOptions<Scalar> quality = options;
+    quality.scale_by_fit = false;  // the joint cost is not one robot's
     for (std::size_t r = 0; r < robots_.size(); ++r) {
       auto& robot = robots_[r];
-      if (!solution) {
-        robot.estimate = solution.error();
-        continue;
-      }
-      const JointRobot<Scalar>& solved = solution->robots[r];
+      const JointRobot<Scalar>& solved = solution.robots[r];
       if (!solved.pose) {
-        robot.estimate = solved.pose.error();
+        // Unreachable: say why it cannot be localized on its own (kTooFewLandmarks, ...).
+        const auto alone = solvePoseRobust(associate(known_, robot.observations).known, options.robust);
+        robot.estimate = alone ? Result<PoseEstimate<Scalar>>(solved.pose.error()) : alone;
         continue;
       }
       PoseEstimate<Scalar> estimate;
       estimate.T_map_robot = *solved.pose;
       estimate.cov_pose = solved.covariance;
-      estimate.num_used = static_cast<int>(robot.observations.size());
-      estimate.iterations = solution->iterations;
-      SharedMapOptions<Scalar> quality = options;
-      quality.scale_by_fit = false;  // the joint cost is not this robot's
+      estimate.num_used = static_cast<int>(std::count_if(robot.observations.begin(), robot.observations.end(),
+                                                         [&](const auto& o) { return left_out.count({o.id, r}) == 0; }));
+      estimate.iterations = solution.iterations;
+      estimate.cost = solution.cost;
       if (const Status qualified = qualifyPose(estimate, quality); !qualified) {
         robot.estimate = qualified.error();
         continue;
       }
+      robot.estimate = estimate;
       for (const auto& observation : robot.observations) {
         if (known_.contains(observation.id)) continue;
         auto& entry = unknown_by_id[observation.id];
+        entry.id = observation.id;
         entry.robots.push_back(robot.name);
         entry.placements.push_back(projectToMap(estimate, observation));
       }
-      estimate.cov_pose(2, 2) += options.heading_jitter_sigma * options.heading_jitter_sigma;
-      robot.estimate = estimate;
     }
-    if (solution) {
-      for (const auto& landmark : solution->landmarks) {
-        const auto found = unknown_by_id.find(landmark.id);
-        if (!landmark.determined || found == unknown_by_id.end()) continue;
-        auto& entry = found->second;
-        entry.id = landmark.id;
-        entry.p_map = landmark.p_map;
-        entry.covariance = landmark.covariance;
-        applyArea(entry, options);
-        unknown_.push_back(std::move(entry));
-      }
+    return unknown_by_id;
+  }
+
+  /// The first joint pass's verdict on @p entry's placements: those in @p left_out are its
+  /// outliers, or, when all of them (two or more) are, it is a conflict (most certain placement).
+  void markLeftOut(UnknownLandmarkEstimate<Scalar>& entry, const std::set<std::pair<LandmarkId, std::size_t>>& left_out) const {
+    entry.outliers.clear();
+    for (std::size_t k = 0; k < entry.placements.size(); ++k) {
+      if (left_out.count({entry.id, robotIndex(entry.robots[k])}) != 0) entry.outliers.push_back(k);
     }
-    solved_ = true;
+    entry.conflict = entry.placements.size() > 1 && entry.outliers.size() == entry.placements.size();
+    if (!entry.conflict) return;
+    entry.outliers.clear();
+    const auto most_certain = std::min_element(entry.placements.begin(), entry.placements.end(),
+                                               [](const auto& a, const auto& b) { return a.covariance.trace() < b.covariance.trace(); });
+    entry.p_map = most_certain->p_map;
+    entry.covariance = most_certain->covariance;
+  }
+
+  std::size_t robotIndex(const std::string& name) const {
+    return static_cast<std::size_t>(std::find_if(robots_.begin(), robots_.end(),
+                                                 [&](const RobotEntry<Scalar>& robot) { return robot.name == name; }) -
+                                    robots_.begin());
   }
 
   const RobotEntry<Scalar>* findRobot(const std::string& name) const {
@@ -398,6 +489,7 @@ template <typename Scalar> class SharedMap {
   std::vector<RobotEntry<Scalar>> robots_;
   std::vector<RobotSighting<Scalar>> sightings_;
   std::vector<UnknownLandmarkEstimate<Scalar>> unknown_;
+  PoseSolver solver_used_ = PoseSolver::kAuto;
   bool solved_ = false;
 };
 
