@@ -193,8 +193,10 @@ void printTable(const std::vector<Row>& rows) {
                 mapped, e.map.mean_error, e.robot1_map.mean_error);
   }
   if (!rows.empty()) {
-    std::printf("robot-to-robot sightings in the snapshots: %d (read, not used); measurements of barcodes without a subject: %d\n",
-                rows.front().evaluation.robot_sightings, rows.front().evaluation.unknown_barcodes);
+    std::printf("robot-to-robot sightings in the snapshots: %d, %d of them tied to the seen robot's snapshot (used by "
+                "the joint solver only); measurements of barcodes without a subject: %d\n",
+                rows.front().evaluation.robot_sightings, rows.front().evaluation.tied_sightings,
+                rows.front().evaluation.unknown_barcodes);
   }
 }
 

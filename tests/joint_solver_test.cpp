@@ -65,6 +65,8 @@ TEST_CASE_TEMPLATE("the joint solve recovers every robot and landmark exactly fr
     CHECK(test::near(*solution->robots[r].pose, scene.poses[r], tol));
     CHECK(solution->robots[r].component == 0);
     CHECK(solution->robots[r].covariance.determinant() > Scalar(0));
+    CHECK(solution->robots[r].factors == static_cast<int>(scene.seen[r].size()));
+    CHECK(solution->robots[r].cost <= Scalar(sizeof(Scalar) >= 8 ? 1e-12 : 1e-3));
   }
   REQUIRE(solution->landmarks.size() == 2);
   CHECK(solution->landmarks[0].id == 10);

@@ -473,4 +473,28 @@ TEST_CASE_TEMPLATE("the joint solver localizes a robot through landmarks the oth
         comap::Error::kDuplicateId);
   CHECK(map.addSighting("gamma", "alpha", gamma.inverse() * alpha.translation(),
                         Scalar(1e-4) * comap::Matrix2<Scalar>::Identity()));
+  REQUIRE(map.sightings().size() == 1);
+  CHECK(map.sightings()[0].observer == 2);
+  CHECK(map.sightings()[0].target == 0);
+  map.solve(options);
+  REQUIRE(map.robotPose("gamma"));
+  CHECK(map.robotPose("gamma")->num_used == 4);  // known 1, marks 20, 21, and the sighting of alpha
+  CHECK(test::near(map.robotPose("gamma")->T_map_robot, gamma, tol));
+}
+
+TEST_CASE("a sighting alone makes the default solve joint") {
+  comap::SharedMap<double> map;
+  addSquare(map);
+  const auto alpha = alphaPose<double>(), beta = betaPose<double>();
+  REQUIRE(map.addRobot("alpha", observeCorners<double>(alpha, {1, 2, 3}, 0.01)));
+  REQUIRE(map.addRobot("beta", observeCorners<double>(beta, {2, 3, 4}, 0.01)));
+  CHECK_FALSE(map.sharesInformation());
+  map.solve();
+  CHECK(std::string(comap::toString(map.solverUsed())) == "ml");
+  REQUIRE(map.addSighting("alpha", "beta", alpha.inverse() * beta.translation(), 1e-4 * comap::Matrix2<double>::Identity()));
+  CHECK(map.sharesInformation());
+  map.solve();
+  CHECK(std::string(comap::toString(map.solverUsed())) == "joint");
+  REQUIRE(map.robotPose("beta"));
+  CHECK(test::near(map.robotPose("beta")->T_map_robot, beta, 1e-8));
 }

@@ -73,6 +73,8 @@ template <typename Scalar> struct JointRobot {
   Result<Pose2<Scalar>> pose = Error::kRobotNotLocalized;  ///< kRobotNotLocalized: unreachable
   Matrix3<Scalar> covariance = Matrix3<Scalar>::Zero();     ///< marginal; zero when not computed
   int component = -1;  ///< connected component of the factor graph (-1: unreachable)
+  Scalar cost = Scalar(0);  ///< robust cost of this robot's observations and sightings at the solution
+  int factors = 0;          ///< how many (each a 2-D residual)
 };
 
 /// An unknown landmark after solveJoint().
@@ -294,7 +296,8 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
   const Scalar k = options.huber_scale;
   // Robust cost, and (when wanted) the IRLS Gauss-Newton system H dx = -b at x.
-  const auto evaluate = [&](const Vector& at, SparseMatrix* hessian, Vector* gradient) {
+  const auto evaluate = [&](const Vector& at, SparseMatrix* hessian, Vector* gradient,
+                            std::vector<JointRobot<Scalar>>* robots = nullptr) {
     Scalar cost = Scalar(0);
     std::vector<Eigen::Triplet<Scalar>> triplets;
     if (hessian != nullptr) {
@@ -326,7 +329,12 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
       const Scalar s2 = e.dot(weight * e);
       const Scalar norm = std::sqrt(s2);
       const bool inlier = !(norm > k);
-      cost += inlier ? s2 : Scalar(2) * k * norm - k * k;
+      const Scalar factor_cost = inlier ? s2 : Scalar(2) * k * norm - k * k;
+      cost += factor_cost;
+      if (robots != nullptr) {
+        (*robots)[static_cast<std::size_t>(f.robot)].cost += factor_cost;
+        ++(*robots)[static_cast<std::size_t>(f.robot)].factors;
+      }
       if (hessian == nullptr) continue;
       const Scalar irls = inlier ? Scalar(1) : k / norm;
       const Matrix2<Scalar> w = irls * weight;
@@ -382,7 +390,7 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
       if (lambda > Scalar(1e12)) break;
     }
   }
-  solution.cost = cost;
+  solution.cost = evaluate(x, nullptr, nullptr, &solution.robots);
   solution.iterations = iteration;
 
   // Connected components; those without a known landmark are not determined.

@@ -200,9 +200,10 @@ template <typename Scalar> class SharedMap {
   /// then place and fuse the unknown landmarks seen by localized robots. A robot that cannot be
   /// localized keeps the solver's error. With PoseSolver::kJoint (and kAuto when robots share
   /// an unknown landmark or sightings), solveJoint() estimates every robot and unknown landmark
-  /// at once, sightings included; the poses and landmarks carry its marginal covariances (then
-  /// qualifyPose() without the variance factor); a robot it cannot reach keeps the error its
-  /// own known landmarks give (e.g. kTooFewLandmarks). The placements with the joint poses go through
+  /// at once, sightings included; the poses and landmarks carry its marginal covariances, then
+  /// qualifyPose() with the robot's own factors (num_used: its observations and sightings, cost:
+  /// theirs); a robot it cannot reach keeps the error its own known landmarks give (e.g.
+  /// kTooFewLandmarks). The placements with the joint poses go through
   /// the fusion gate; the observations it leaves out (`outliers`; all of a `conflict`'s) are
   /// dropped and the joint problem solved once more without them.
   void solve(const SharedMapOptions<Scalar>& options = {}) {
@@ -241,6 +242,8 @@ template <typename Scalar> class SharedMap {
   }
 
   bool solved() const { return solved_; }
+  /// The robot-to-robot sightings addSighting() recorded, robots by index in robots().
+  const std::vector<RobotSighting<Scalar>>& sightings() const { return sightings_; }
   /// The solver the last solve() ran, kAuto resolved to kJoint or kMaximumLikelihood.
   PoseSolver solverUsed() const { return solver_used_; }
   /// True when two robots observed one unknown landmark or a sighting was added: what kAuto
@@ -314,7 +317,7 @@ template <typename Scalar> class SharedMap {
         solved_ = true;
         return;
       }
-      unknown_by_id = placeWithJointPoses(*solution, left_out, options);
+      unknown_by_id = placeWithJointPoses(*solution, options);
       for (auto& [id, entry] : unknown_by_id) {
         fusePlacements(entry, gate);
         if (pass == 1) continue;
@@ -348,13 +351,10 @@ template <typename Scalar> class SharedMap {
   }
 
   /// Each robot's pose from @p solution (qualified), and every unknown landmark a localized robot
-  /// observed, with each such robot's placement (those @p left_out of the solve included).
-  std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> placeWithJointPoses(
-      const JointSolution<Scalar>& solution, const std::set<std::pair<LandmarkId, std::size_t>>& left_out,
-      const SharedMapOptions<Scalar>& options) {
+  /// observed, with each such robot's placement (those left out of the solve included).
+  std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> placeWithJointPoses(const JointSolution<Scalar>& solution,
+                                                                            const SharedMapOptions<Scalar>& options) {
     std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> unknown_by_id;
-    SharedMapOptions<Scalar> quality = options;
-    quality.scale_by_fit = false;  // the joint cost is not one robot's
     for (std::size_t r = 0; r < robots_.size(); ++r) {
       auto& robot = robots_[r];
       const JointRobot<Scalar>& solved = solution.robots[r];
@@ -367,11 +367,10 @@ template <typename Scalar> class SharedMap {
       PoseEstimate<Scalar> estimate;
       estimate.T_map_robot = *solved.pose;
       estimate.cov_pose = solved.covariance;
-      estimate.num_used = static_cast<int>(std::count_if(robot.observations.begin(), robot.observations.end(),
-                                                         [&](const auto& o) { return left_out.count({o.id, r}) == 0; }));
+      estimate.num_used = solved.factors;
       estimate.iterations = solution.iterations;
-      estimate.cost = solution.cost;
-      if (const Status qualified = qualifyPose(estimate, quality); !qualified) {
+      estimate.cost = solved.cost;
+      if (const Status qualified = qualifyPose(estimate, options); !qualified) {
         robot.estimate = qualified.error();
         continue;
       }

@@ -139,6 +139,9 @@ TEST_CASE("the joint mode on Dataset 7, split A, localizes 1.5 times as many sna
   MESSAGE("joint: localized " << joint.localized << " (independent " << independent.localized << "), median "
                               << joint.position_median << " m, map " << joint.map.mean_error << " m");
   CHECK(joint.localized >= 1.5 * independent.localized);
+  CHECK(joint.robot_sightings == 571);
+  CHECK(joint.tied_sightings > 0);
+  CHECK(joint.tied_sightings < joint.robot_sightings);
   CHECK(joint.position_median <= 0.18);
   CHECK(joint.map.landmarks.size() == 10);
   CHECK(joint.map.mean_error <= 0.040);

@@ -144,7 +144,8 @@ struct MrclamEvaluation {
   double coverage95 = 0.0;      ///< fraction of `poses` inside their 95 % position ellipse
   MrclamMapError map;           ///< fused over all snapshots of all robots
   MrclamMapError robot1_map;    ///< fused over robot 1's snapshots alone
-  int robot_sightings = 0;      ///< robot-to-robot sightings in the snapshots (used by kJoint only)
+  int robot_sightings = 0;      ///< robot-to-robot sightings in the snapshots
+  int tied_sightings = 0;       ///< of them, tied to the seen robot's snapshot (used by kJoint only)
   int unknown_barcodes = 0;     ///< measurements in the snapshots of barcodes without a subject
   /// The solved map of all snapshots: one robot per snapshot, named robotK@TIME.
   SharedMap<double> shared_map;
@@ -253,6 +254,7 @@ inline MrclamEvaluation evaluateMrclam(const MrclamDataset& dataset, const Mrcla
   map_options.heading_jitter_sigma = options.noise.bearing_common_sigma;
   evaluation.shared_map = detail::mrclamSharedMap(dataset, all, options);
   SharedMap<double>& map = evaluation.shared_map;
+  evaluation.tied_sightings = static_cast<int>(map.sightings().size());
   map.solve(map_options);
   std::vector<double> position_errors, heading_errors;
   int inside = 0;
