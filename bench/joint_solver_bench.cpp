@@ -1,7 +1,8 @@
 // The joint solver on a synthetic fleet: ROBOTS robots among LANDMARKS landmarks (one in five
 // known) in a square of about 1 landmark per m^2; each robot sees its 2 nearest known and 3
 // nearest unknown landmarks (5 observations), 2 cm noise. BM_JointFleet times one solve without
-// marginals, BM_JointFleetRobotMarginals one with every robot's marginal covariance. Counters:
+// marginals, BM_JointFleetRobotMarginals one with every robot's marginal covariance,
+// BM_JointFleetAllMarginals one with every robot's and landmark's (what SharedMap asks for). Counters:
 // robots localized, variables, and the heap one solve needs at its peak (bytes in use above what
 // was in use before it, heap_counter.hpp), in MiB and in bytes per observation.
 #include <comap/joint_solver.hpp>
@@ -82,10 +83,12 @@ void runFleet(benchmark::State& state, comap::JointMarginals marginals) {
 
 void BM_JointFleet(benchmark::State& state) { runFleet(state, comap::JointMarginals::kNone); }
 void BM_JointFleetRobotMarginals(benchmark::State& state) { runFleet(state, comap::JointMarginals::kRobots); }
+void BM_JointFleetAllMarginals(benchmark::State& state) { runFleet(state, comap::JointMarginals::kAll); }
 
 BENCHMARK(BM_JointFleet)
     ->Args({100, 1000})->Args({100, 10000})->Args({300, 3000})->Args({1000, 1000})->Args({1000, 10000})
     ->Args({3000, 30000})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_JointFleetRobotMarginals)->Args({100, 1000})->Args({1000, 10000})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_JointFleetAllMarginals)->Args({100, 1000})->Args({1000, 10000})->Unit(benchmark::kMillisecond);
 
 }  // namespace

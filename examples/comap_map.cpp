@@ -202,7 +202,8 @@ bool reportRobots(const comap::SharedMap<double>& map, const std::vector<RobotAr
       const std::string seen = known_seen.empty() ? "it sees no known landmark"
                                                   : "it sees " + std::to_string(known_seen.size()) + ": " + joinIds(known_seen);
       const std::size_t others = robot.observations.size() - known_seen.size();
-      const bool joint = map.solverUsed() == comap::PoseSolver::kJoint;
+      const bool joint = map.solverUsed() == comap::PoseSolver::kJoint &&
+                         robot.estimate.error() == comap::Error::kTooFewLandmarks;
       const std::string why = std::string(comap::toString(robot.estimate.error())) +
                               (joint ? ", and the joint solve cannot reach it through the others' landmarks" : "");
       complain(who + " not localized: " + why + " (" + seen + "); left out of the map" +

@@ -194,6 +194,50 @@ TEST_CASE("robot-to-robot sightings localize a robot that sees one known landmar
   CHECK(test::near(*solution->robots[2].pose, scene.poses[2], 1e-8));
 }
 
+TEST_CASE("a robot sighted by a localized robot is localized from one known landmark") {
+  ThreeRobots<double> scene;
+  auto problem = scene.problem(0.02, nullptr);
+  problem.observations[2] = {test::observePoint(scene.poses[2], 1, scene.point(1), 0.02)};
+  // A sees C: C's position in A's frame; C sees nothing but known landmark 1.
+  problem.sightings.push_back({0, 2, scene.poses[0].inverse() * scene.poses[2].translation(), 0.0004 * comap::Matrix2<double>::Identity()});
+  const auto solution = comap::solveJoint(problem);
+  REQUIRE(solution);
+  CHECK(solution->converged);
+  REQUIRE(solution->robots[2].pose);
+  CHECK(test::near(*solution->robots[2].pose, scene.poses[2], 1e-8));
+  CHECK(solution->robots[2].covariance.determinant() > 0.0);
+  // With noise, the estimate stays within its own covariance (3-dof chi-square, 99.9 %).
+  std::mt19937 rng(11);
+  auto noisy = scene.problem(0.02, &rng);
+  std::normal_distribution<double> normal(0.0, 0.02);
+  noisy.observations[2] = {test::observePoint(scene.poses[2], 1, scene.point(1), 0.02)};
+  noisy.observations[2][0].p_robot += Vector2<double>(normal(rng), normal(rng));
+  noisy.sightings = problem.sightings;
+  noisy.sightings[0].p_robot += Vector2<double>(normal(rng), normal(rng));
+  const auto estimated = comap::solveJoint(noisy);
+  REQUIRE(estimated);
+  REQUIRE(estimated->robots[2].pose);
+  const comap::Pose2<double>& pose = *estimated->robots[2].pose;
+  const Eigen::Vector3d error(pose.x - scene.poses[2].x, pose.y - scene.poses[2].y,
+                              comap::wrapAngle(pose.heading - scene.poses[2].heading));
+  CHECK(error.dot(estimated->robots[2].covariance.inverse() * error) < 16.27);
+}
+
+TEST_CASE("a solve that runs out of iterations says it did not converge") {
+  const ThreeRobots<double> scene;
+  std::mt19937 rng(3);
+  comap::JointOptions<double> options;
+  options.max_iterations = 1;
+  const auto stopped = comap::solveJoint(scene.problem(0.05, &rng), options);
+  REQUIRE(stopped);
+  CHECK_FALSE(stopped->converged);
+  CHECK(stopped->iterations == 1);
+  const auto finished = comap::solveJoint(scene.problem(0.05, &rng));
+  REQUIRE(finished);
+  CHECK(finished->converged);
+  CHECK(finished->degrees_of_freedom == 2 * 11 - 13);  // 11 observations, 3 robots x 3 + 2 marks x 2
+}
+
 TEST_CASE("a misread is held down by the Huber loss") {
   ThreeRobots<double> scene;
   std::mt19937 rng(5);

@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace test = comap::test;
@@ -480,6 +482,42 @@ TEST_CASE_TEMPLATE("the joint solver localizes a robot through landmarks the oth
   REQUIRE(map.robotPose("gamma"));
   CHECK(map.robotPose("gamma")->num_used == 4);  // known 1, marks 20, 21, and the sighting of alpha
   CHECK(test::near(map.robotPose("gamma")->T_map_robot, gamma, tol));
+}
+
+TEST_CASE("when the joint solve fails the default solves each robot alone, and kJoint says why") {
+  comap::SharedMap<double> map;
+  addSquare(map);
+  std::mt19937 rng(8);
+  std::normal_distribution<double> normal(0.0, 0.05);
+  const comap::Vector2<double> mark(1.0, 1.5);
+  for (const auto& [name, pose] : {std::pair<std::string, comap::Pose2<double>>{"alpha", alphaPose<double>()},
+                                   std::pair<std::string, comap::Pose2<double>>{"beta", betaPose<double>()}}) {
+    auto seen = observeCorners<double>(pose, {1, 2, 3}, 0.05);
+    seen.push_back(test::observePoint(pose, 20, mark, 0.05));
+    for (auto& observation : seen) observation.p_robot += comap::Vector2<double>(normal(rng), normal(rng));
+    REQUIRE(map.addRobot(name, seen));
+  }
+  comap::SharedMapOptions<double> options;
+  options.joint.max_iterations = 0;  // the joint solve cannot converge
+  map.solve(options);
+  CHECK(std::string(comap::toString(map.solverUsed())) == "ml");
+  CHECK(map.robotPose("alpha"));
+  REQUIRE(findUnknown(map, 20) != nullptr);
+  options.solver = comap::PoseSolver::kJoint;
+  map.solve(options);
+  CHECK(test::errorOf(map.robotPose("alpha")) == comap::Error::kNoConvergence);
+  CHECK(map.unknownLandmarks().empty());
+  options.joint.max_iterations = 100;
+  options.scale_by_fit = true;
+  map.solve(options);
+  REQUIRE(map.robotPose("beta"));
+  const comap::Pose2<double> beta = betaPose<double>();
+  const auto result = map.robotPose("beta");
+  const auto& estimate = *result;
+  const Eigen::Vector3d error(estimate.T_map_robot.x - beta.x, estimate.T_map_robot.y - beta.y,
+                              comap::wrapAngle(estimate.T_map_robot.heading - beta.heading));
+  CHECK(error.dot(estimate.cov_pose.inverse() * error) < 16.27);  // 3-dof chi-square, 99.9 %
+  CHECK(estimate.num_used == 4);
 }
 
 TEST_CASE("a sighting alone makes the default solve joint") {

@@ -54,14 +54,16 @@ enum class JointMarginals {
 
 /// Options of solveJoint().
 template <typename Scalar> struct JointOptions {
-  /// Levenberg-Marquardt steps at most (MR.CLAM's 1 600 snapshots converge in about 50).
+  /// Levenberg-Marquardt steps at most (MR.CLAM Dataset 7's 1 093 snapshots converge in about 50);
+  /// reaching it leaves JointSolution::converged false.
   int max_iterations = 100;
   /// Huber loss on the whitened residual norm s = sqrt(e^T W e): s^2 up to this, 2 k s - k^2
   /// beyond, so a misread pulls linearly instead of quadratically. 2.4477 is the 95 % chi-square
   /// quantile of 2 degrees of freedom, sqrt(5.991); infinity turns the loss off.
   Scalar huber_scale = Scalar(2.4477);
-  /// Converged when the cost drops by less than this fraction in a step.
-  Scalar relative_cost_tolerance = sizeof(Scalar) >= 8 ? Scalar(1e-12) : Scalar(1e-6);
+  /// Converged when the cost drops by less than this fraction in a step (1e-12 lets a Huber
+  /// cost on real data creep on for hundreds of steps: MR.CLAM Dataset 7 split B needs 978).
+  Scalar relative_cost_tolerance = sizeof(Scalar) >= 8 ? Scalar(1e-9) : Scalar(1e-6);
   JointMarginals marginals = JointMarginals::kAll;
   std::vector<std::size_t> marginal_robots;   ///< robot indices, for JointMarginals::kRequested
   std::vector<LandmarkId> marginal_landmarks;  ///< unknown landmark ids, for kRequested
@@ -93,6 +95,12 @@ template <typename Scalar> struct JointSolution {
   Scalar cost = Scalar(0);                       ///< robust cost at the solution
   int iterations = 0;
   int components = 0;  ///< connected components with at least one known landmark
+  /// The relative cost drop fell below the tolerance, or no damped step lowers the cost any more
+  /// (a minimum to working precision); false when max_iterations ran out first.
+  bool converged = false;
+  /// 2 x factors - variables: the residual degrees of freedom, for the a-posteriori variance
+  /// factor cost / degrees_of_freedom (about 1 when the covariances are right).
+  int degrees_of_freedom = 0;
 };
 
 namespace detail {
@@ -150,8 +158,12 @@ template <typename Scalar> MappedLandmark<Scalar> fuseMapped(const std::vector<M
 /// position, by Levenberg-Marquardt on Eigen's SimplicialLDLT. Known landmarks fix the gauge.
 /// Initialization without guesses: robots seeing >= 2 known or already placed points are
 /// localized (solvePoseRobust), the unknown landmarks they see placed, localized robots' positions
-/// offered to those who see them, until nothing changes; what stays unreachable is reported
-/// (kRobotNotLocalized, `determined` false), never given a made-up value.
+/// offered to those who see them, a robot sighted by a localized one placed there and turned
+/// towards a point it sees, until nothing changes; what stays unreachable is reported
+/// (kRobotNotLocalized, `determined` false), never given a made-up value. Unreachable means that
+/// this growth does not reach it: a fleet in which no robot sees 2 known landmarks stays
+/// unlocalized even where the whole problem would determine it. The rotated map covariance of a
+/// known landmark is held fixed within each step (its heading dependence is not differentiated).
 /// @return kNonFiniteInput, kInvalidCovariance, kInvalidId (id 0), kDuplicateId (an id twice in
 /// one robot's list), kInvalidSize (a sighting naming a robot that is not there or itself), or
 /// kNoConvergence when the sparse factorization fails
@@ -214,13 +226,37 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
         correspondences.push_back({0, sighting.p_robot, sighting.covariance, poses[sighting.target].translation(),
                                    pose_covariances[sighting.target].template topLeftCorner<2, 2>()});
       }
-      if (correspondences.size() < 2) continue;
-      const auto estimate = solvePoseRobust(correspondences, options.initialization);
-      if (!estimate) continue;
-      localized[r] = true;
-      poses[r] = estimate->T_map_robot;
-      pose_covariances[r] = estimate->cov_pose;
-      changed = true;
+      if (correspondences.size() >= 2) {
+        const auto estimate = solvePoseRobust(correspondences, options.initialization);
+        if (!estimate) continue;
+        localized[r] = true;
+        poses[r] = estimate->T_map_robot;
+        pose_covariances[r] = estimate->cov_pose;
+        changed = true;
+        continue;
+      }
+      // Seen by a localized robot: the sighting gives the position, one point it sees the heading.
+      if (correspondences.empty()) continue;
+      for (const auto& sighting : problem.sightings) {
+        if (sighting.target != r || !localized[sighting.observer]) continue;
+        const Correspondence<Scalar>& seen = correspondences.front();
+        const Pose2<Scalar>& observer = poses[sighting.observer];
+        const Vector2<Scalar> t = observer * sighting.p_robot;
+        const Vector2<Scalar> to_point = seen.p_map - t;
+        if (!(to_point.norm() > Scalar(0)) || !(seen.p_robot.norm() > Scalar(0))) continue;
+        const Scalar heading = wrapAngle(std::atan2(to_point.y(), to_point.x()) - std::atan2(seen.p_robot.y(), seen.p_robot.x()));
+        const Matrix2<Scalar> rotation = observer.rotation();
+        Matrix3<Scalar> covariance = Matrix3<Scalar>::Zero();
+        covariance.template topLeftCorner<2, 2>() = pose_covariances[sighting.observer].template topLeftCorner<2, 2>() +
+                                                    rotation * sighting.covariance * rotation.transpose();
+        covariance(2, 2) = (covariance.template topLeftCorner<2, 2>().trace() + seen.cov_robot.trace() + seen.cov_map.trace()) /
+                           seen.p_robot.squaredNorm();
+        localized[r] = true;
+        poses[r] = Pose2<Scalar>{t.x(), t.y(), heading};
+        pose_covariances[r] = covariance;
+        changed = true;
+        break;
+      }
     }
     // Place the unknown landmarks the localized robots see (fused over all of them).
     std::vector<std::vector<MappedLandmark<Scalar>>> placements(solution.landmarks.size());
@@ -383,15 +419,21 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
       lambda = std::max(lambda / Scalar(10), Scalar(1e-12));
       if (converged) {
         ++iteration;
+        solution.converged = true;
         break;
       }
     } else {
       lambda *= Scalar(10);
-      if (lambda > Scalar(1e12)) break;
+      if (lambda > Scalar(1e12)) {
+        solution.converged = true;
+        break;
+      }
     }
   }
   solution.cost = evaluate(x, nullptr, nullptr, &solution.robots);
   solution.iterations = iteration;
+  if (size == 0) solution.converged = true;
+  solution.degrees_of_freedom = 2 * static_cast<int>(factors.size()) - size;
 
   // Connected components; those without a known landmark are not determined.
   detail::DisjointSets sets(static_cast<int>(robot_count + solution.landmarks.size()));

@@ -133,7 +133,11 @@ template <typename Scalar> struct RobotEntry {
 /// that most others agree with are fused if they are a strict majority, the rest listed in
 /// `outliers`; without such a majority (e.g. two placements that disagree) nothing is averaged:
 /// `conflict` is set and p_map, covariance are the most certain placement's (smallest trace).
-/// With an area in the options, area_check tells whether and how far that estimate is outside;
+/// With the joint solver the same gate runs on the placements made with the joint poses (only an
+/// approximation: those placements are correlated, and a robot localized through a mark cannot
+/// contradict it), the observations it leaves out are dropped, and p_map, covariance are the joint
+/// estimate without them. With an area in the options, area_check tells whether and how far that
+/// estimate is outside;
 /// with AreaPolicy::kConstrain an estimate outside is replaced by the area's most likely point
 /// (`constrained` set; unconstrained_p_map, unconstrained_covariance keep the original).
 template <typename Scalar> struct UnknownLandmarkEstimate {
@@ -201,9 +205,11 @@ template <typename Scalar> class SharedMap {
   /// localized keeps the solver's error. With PoseSolver::kJoint (and kAuto when robots share
   /// an unknown landmark or sightings), solveJoint() estimates every robot and unknown landmark
   /// at once, sightings included; the poses and landmarks carry its marginal covariances, then
-  /// qualifyPose() with the robot's own factors (num_used: its observations and sightings, cost:
-  /// theirs); a robot it cannot reach keeps the error its own known landmarks give (e.g.
-  /// kTooFewLandmarks). The placements with the joint poses go through
+  /// qualifyPose() (scale_by_fit: every covariance times the joint a-posteriori variance factor
+  /// max(1, cost / (2 factors - variables)); num_used: the robot's observations and sightings);
+  /// a robot it cannot reach keeps the error its own known landmarks give (e.g. kTooFewLandmarks).
+  /// When the joint solve fails (kNoConvergence: no factorization, or max_iterations ran out),
+  /// kAuto solves each robot alone instead; kJoint gives every robot that error. The placements with the joint poses go through
   /// the fusion gate; the observations it leaves out (`outliers`; all of a `conflict`'s) are
   /// dropped and the joint problem solved once more without them.
   void solve(const SharedMapOptions<Scalar>& options = {}) {
@@ -213,8 +219,9 @@ template <typename Scalar> class SharedMap {
       solver_used_ = sharesInformation() ? PoseSolver::kJoint : PoseSolver::kMaximumLikelihood;
     }
     if (solver_used_ == PoseSolver::kJoint) {
-      solveJointly(options);
-      return;
+      if (solveJointly(options) || options.solver == PoseSolver::kJoint) return;
+      solver_used_ = PoseSolver::kMaximumLikelihood;  // kAuto: the joint solve failed, each robot alone
+      unknown_.clear();
     }
     std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> unknown_by_id;
     for (auto& robot : robots_) {
@@ -293,7 +300,8 @@ template <typename Scalar> class SharedMap {
   }
 
  private:
-  void solveJointly(const SharedMapOptions<Scalar>& options) {
+  /// @return false when the joint solve failed (every robot then has its error)
+  bool solveJointly(const SharedMapOptions<Scalar>& options) {
     JointOptions<Scalar> joint = options.joint;
     joint.initialization = options.robust;
     joint.marginals = JointMarginals::kAll;
@@ -311,11 +319,17 @@ template <typename Scalar> class SharedMap {
         }
       }
       problem.sightings = sightings_;
-      const auto solution = solveJoint(problem, joint);
+      auto solution = solveJoint(problem, joint);
+      if (solution && !solution->converged) solution = Error::kNoConvergence;
       if (!solution) {
         for (auto& robot : robots_) robot.estimate = solution.error();
         solved_ = true;
-        return;
+        return false;
+      }
+      if (options.scale_by_fit && solution->degrees_of_freedom > 0) {
+        const Scalar factor = std::max(Scalar(1), solution->cost / static_cast<Scalar>(solution->degrees_of_freedom));
+        for (auto& robot : solution->robots) robot.covariance *= factor;
+        for (auto& landmark : solution->landmarks) landmark.covariance *= factor;
       }
       unknown_by_id = placeWithJointPoses(*solution, options);
       for (auto& [id, entry] : unknown_by_id) {
@@ -348,6 +362,7 @@ template <typename Scalar> class SharedMap {
       if (robot.estimate) robot.estimate->cov_pose(2, 2) += options.heading_jitter_sigma * options.heading_jitter_sigma;
     }
     solved_ = true;
+    return true;
   }
 
   /// Each robot's pose from @p solution (qualified), and every unknown landmark a localized robot
@@ -355,6 +370,8 @@ template <typename Scalar> class SharedMap {
   std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> placeWithJointPoses(const JointSolution<Scalar>& solution,
                                                                             const SharedMapOptions<Scalar>& options) {
     std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>> unknown_by_id;
+    SharedMapOptions<Scalar> quality = options;
+    quality.scale_by_fit = false;  // the joint variance factor is already applied
     for (std::size_t r = 0; r < robots_.size(); ++r) {
       auto& robot = robots_[r];
       const JointRobot<Scalar>& solved = solution.robots[r];
@@ -370,7 +387,7 @@ template <typename Scalar> class SharedMap {
       estimate.num_used = solved.factors;
       estimate.iterations = solution.iterations;
       estimate.cost = solved.cost;
-      if (const Status qualified = qualifyPose(estimate, options); !qualified) {
+      if (const Status qualified = qualifyPose(estimate, quality); !qualified) {
         robot.estimate = qualified.error();
         continue;
       }
@@ -387,13 +404,14 @@ template <typename Scalar> class SharedMap {
   }
 
   /// The first joint pass's verdict on @p entry's placements: those in @p left_out are its
-  /// outliers, or, when all of them (two or more) are, it is a conflict (most certain placement).
+  /// outliers, or, when all of them are, it is a conflict (most certain placement).
   void markLeftOut(UnknownLandmarkEstimate<Scalar>& entry, const std::set<std::pair<LandmarkId, std::size_t>>& left_out) const {
     entry.outliers.clear();
     for (std::size_t k = 0; k < entry.placements.size(); ++k) {
       if (left_out.count({entry.id, robotIndex(entry.robots[k])}) != 0) entry.outliers.push_back(k);
     }
-    entry.conflict = entry.placements.size() > 1 && entry.outliers.size() == entry.placements.size();
+    // All left out (a conflict; or what remains of one whose other robots the second pass lost).
+    entry.conflict = !entry.outliers.empty() && entry.outliers.size() == entry.placements.size();
     if (!entry.conflict) return;
     entry.outliers.clear();
     const auto most_certain = std::min_element(entry.placements.begin(), entry.placements.end(),

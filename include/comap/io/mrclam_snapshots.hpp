@@ -42,7 +42,7 @@ struct MrclamSnapshot {
   double begin = 0.0, end = 0.0;
   Pose2<double> truth;
   std::vector<MrclamSighting> landmarks;
-  std::vector<MrclamSighting> robots;   ///< robot-to-robot sightings (read and counted, not yet used)
+  std::vector<MrclamSighting> robots;   ///< robot-to-robot sightings (used by the joint solver)
   int unknown_barcodes = 0;             ///< measurements of barcodes that belong to no subject
 };
 
