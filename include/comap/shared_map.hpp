@@ -414,6 +414,11 @@ template <typename Scalar> class SharedMap {
     entry.conflict = !entry.outliers.empty() && entry.outliers.size() == entry.placements.size();
     if (!entry.conflict) return;
     entry.outliers.clear();
+    keepMostCertain(entry);
+  }
+
+  /// A conflict's estimate: the placement with the smallest covariance trace.
+  static void keepMostCertain(UnknownLandmarkEstimate<Scalar>& entry) {
     const auto most_certain = std::min_element(entry.placements.begin(), entry.placements.end(),
                                                [](const auto& a, const auto& b) { return a.covariance.trace() < b.covariance.trace(); });
     entry.p_map = most_certain->p_map;
@@ -427,9 +432,8 @@ template <typename Scalar> class SharedMap {
   }
 
   const RobotEntry<Scalar>* findRobot(const std::string& name) const {
-    const auto it = std::find_if(robots_.begin(), robots_.end(),
-                                 [&](const RobotEntry<Scalar>& robot) { return robot.name == name; });
-    return it == robots_.end() ? nullptr : &*it;
+    const std::size_t index = robotIndex(name);
+    return index == robots_.size() ? nullptr : &robots_[index];
   }
 
   static void applyArea(UnknownLandmarkEstimate<Scalar>& entry, const SharedMapOptions<Scalar>& options) {
@@ -480,11 +484,7 @@ template <typename Scalar> class SharedMap {
       }
     }
     if (members.size() <= 1) {
-      const auto most_certain = std::min_element(placements.begin(), placements.end(), [](const auto& a, const auto& b) {
-        return a.covariance.trace() < b.covariance.trace();
-      });
-      entry.p_map = most_certain->p_map;
-      entry.covariance = most_certain->covariance;
+      keepMostCertain(entry);
       return;
     }
     // Covariances are divided by a common scale first, so that tiny ones (float, 1e-18 m^2) do not
