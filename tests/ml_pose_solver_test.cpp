@@ -11,6 +11,8 @@
 
 #include <doctest/doctest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -201,6 +203,36 @@ TEST_CASE_TEMPLATE("refinePose and solvePoseMaximumLikelihood report each error"
     // And the default 20 iterations converge from the far start.
     CHECK(comap::refinePose(correspondences, far));
   }
+}
+
+TEST_CASE("fuzz finding: an ill-conditioned information gave a covariance with a negative eigenvalue") {
+  // fuzz_pose_solvers' first finding: a sigma_x of 1 micrometre next to 1.3 m sigmas. The plain
+  // inverse of the 3x3 information had an eigenvalue of -5e-13 (of 3e-3); through the
+  // eigendecomposition the covariance stays positive semi-definite.
+  comap::Matrix2<double> thin;
+  thin << 1e-12, 1e-12, 1e-12, 1.7196656763553619;
+  const std::vector<comap::Correspondence<double>> correspondences{
+      {5, {0.0, 0.0}, thin, {0.047328486107289791, 2.529296875}, comap::Matrix2<double>::Zero()},
+      {4, {5.0196078419685364, 6.4574142126366496}, comap::Vector2<double>(0.051164212636649609, 2.7542880177497864).asDiagonal(),
+       {5.0196078419685364, 5.0141777703538537}, comap::Matrix2<double>::Zero()}};
+  const auto estimate = comap::solvePoseMaximumLikelihood(correspondences);
+  REQUIRE(estimate);
+  const comap::Matrix3<double>& covariance = estimate->cov_pose;
+  CHECK(covariance == covariance.transpose());
+  const Eigen::SelfAdjointEigenSolver<comap::Matrix3<double>> eigen(covariance);
+  CHECK(eigen.eigenvalues().minCoeff() >= -64.0 * std::numeric_limits<double>::epsilon() * covariance.cwiseAbs().maxCoeff());
+}
+
+TEST_CASE_TEMPLATE("covarianceFromInformation inverts a positive definite information and refuses others", Scalar, float,
+                   double) {
+  comap::Matrix3<Scalar> information;
+  information << Scalar(4), Scalar(1), Scalar(0), Scalar(1), Scalar(3), Scalar(0), Scalar(0), Scalar(0), Scalar(2);
+  const comap::Matrix3<Scalar> covariance = comap::covarianceFromInformation(information);
+  CHECK((covariance * information - comap::Matrix3<Scalar>::Identity()).cwiseAbs().maxCoeff() <= test::pick<Scalar>(1e-5, 1e-14));
+  information(2, 2) = Scalar(0);  // singular: heading undetermined
+  CHECK_FALSE(comap::covarianceFromInformation(information).allFinite());
+  information(2, 2) = std::numeric_limits<Scalar>::quiet_NaN();
+  CHECK_FALSE(comap::covarianceFromInformation(information).allFinite());
 }
 
 }  // TEST_SUITE

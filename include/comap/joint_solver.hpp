@@ -480,7 +480,7 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
       block.col(d) = ldlt.solve(unit).segment(offset, dimension);
       unit(offset + d) = Scalar(0);
     }
-    return block;
+    return (Scalar(0.5) * (block + block.transpose())).eval();
   };
   for (std::size_t r = 0; r < robot_count; ++r) {
     auto& robot = solution.robots[r];

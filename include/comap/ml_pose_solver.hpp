@@ -139,8 +139,7 @@ Result<PoseEstimate<Scalar>> refineValidated(const std::vector<Correspondence<Sc
   Scalar squared = Scalar(0);
   for (const auto& c : correspondences) squared += residual(c, pose).squaredNorm();
   estimate.rms_residual = std::sqrt(squared / Scalar(correspondences.size()));
-  estimate.cov_pose = information.inverse();
-  estimate.cov_pose = Scalar(0.5) * (estimate.cov_pose + estimate.cov_pose.transpose()).eval();
+  estimate.cov_pose = covarianceFromInformation(information);
   if (const Status determined = checkGeometry(estimate.cov_pose, options.geometry); !determined) {
     return determined.error();
   }

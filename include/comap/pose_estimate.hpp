@@ -6,7 +6,10 @@
 #include <comap/pose2.hpp>
 #include <comap/types.hpp>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace comap {
@@ -22,6 +25,24 @@ template <typename Scalar> struct PoseEstimate {
   std::vector<LandmarkId> rejected;   ///< ids of those left out (degenerate pairs, outliers); empty: all used
   int iterations = 0;                 ///< iterations of an iterative solver; 0 for closed forms
 };
+
+/// @brief The covariance of an information matrix, V diag(1 / lambda) V^T from its symmetric
+/// eigendecomposition: symmetric and positive semi-definite to rounding even when the information
+/// is ill-conditioned, where a plain inverse can come out with a negative eigenvalue (found by
+/// fuzzing the ML solver). An information that is not positive definite gives +inf everywhere.
+template <typename Scalar, int N>
+Eigen::Matrix<Scalar, N, N> covarianceFromInformation(const Eigen::Matrix<Scalar, N, N>& information) {
+  using Matrix = Eigen::Matrix<Scalar, N, N>;
+  const Matrix symmetric = Scalar(0.5) * (information + information.transpose());
+  if (!symmetric.allFinite()) return Matrix::Constant(std::numeric_limits<Scalar>::infinity());
+  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(symmetric);
+  if (eigen.info() != Eigen::Success || !(eigen.eigenvalues().minCoeff() > Scalar(0))) {
+    return Matrix::Constant(std::numeric_limits<Scalar>::infinity());
+  }
+  const Matrix covariance =
+      eigen.eigenvectors() * eigen.eigenvalues().cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
+  return Scalar(0.5) * (covariance + covariance.transpose());
+}
 
 /// @brief Residual of one correspondence at pose T: r = p_map - (R p_robot + t), and its covariance
 /// W^-1 = R cov_robot R^T + cov_map (notes/estimation.md, section 3.3).
@@ -67,8 +88,7 @@ void fillPoseQuality(const std::vector<Correspondence<Scalar>>& used, PoseEstima
   estimate.num_used = static_cast<int>(used.size());
   estimate.rms_residual = used.empty() ? Scalar(0) : std::sqrt(squared / Scalar(used.size()));
   estimate.cost = cost;
-  estimate.cov_pose = poseInformation(used, T).inverse();
-  estimate.cov_pose = Scalar(0.5) * (estimate.cov_pose + estimate.cov_pose.transpose()).eval();
+  estimate.cov_pose = covarianceFromInformation(poseInformation(used, T));
 }
 
 }  // namespace comap

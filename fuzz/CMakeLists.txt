@@ -1,0 +1,27 @@
+# libFuzzer targets, one per entry point: fuzz_NAME from NAME_fuzz.cpp, each with its seed corpus
+# in corpus/NAME. ctest runs every target for COMAP_FUZZ_SECONDS on a scratch copy of the corpus
+# (new inputs go to the build tree, never into the sources) and fails on any finding.
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "COMAP_BUILD_FUZZERS needs clang's libFuzzer: configure with the fuzz preset")
+endif()
+set(COMAP_FUZZ_SECONDS 30 CACHE STRING "How long ctest runs each fuzz target [s]")
+
+file(GLOB comap_fuzz_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp")
+foreach(source IN LISTS comap_fuzz_sources)
+  get_filename_component(name "${source}" NAME_WE)
+  string(REGEX REPLACE "_fuzz$" "" name "${name}")
+  add_executable(fuzz_${name} "${source}")
+  target_include_directories(fuzz_${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/tests")
+  target_link_libraries(fuzz_${name} PRIVATE comap::comap comap_warnings)
+  target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+                                              -fno-omit-frame-pointer)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  set(scratch "${CMAKE_CURRENT_BINARY_DIR}/corpus/${name}")
+  file(MAKE_DIRECTORY "${scratch}" "${CMAKE_CURRENT_BINARY_DIR}/findings")
+  add_test(NAME fuzz_${name}
+           COMMAND fuzz_${name} -max_total_time=${COMAP_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+                   -print_final_stats=1 "-artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/findings/${name}-"
+                   "${scratch}" "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}")
+  math(EXPR test_timeout "${COMAP_FUZZ_SECONDS} + 120")
+  set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT ${test_timeout})
+endforeach()

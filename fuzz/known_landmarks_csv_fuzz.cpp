@@ -1,0 +1,47 @@
+// readKnownLandmarksCsv from raw bytes: it fails with a located message, or what it read,
+// written back with the shortest exact numbers, reads again as the same landmarks.
+#include "support/fuzz_input.hpp"
+
+#include <comap/io/known_landmarks_csv.hpp>
+
+#include <sstream>
+
+namespace {
+
+template <typename Scalar> void checkOne(const std::string& text) {
+  std::istringstream in(text);
+  const auto parsed = comap::io::readKnownLandmarksCsv<Scalar>(in, "fuzz.csv");
+  if (!parsed) {
+    const auto& error = parsed.error();
+    COMAP_FUZZ_CHECK(error.file == "fuzz.csv");
+    COMAP_FUZZ_CHECK(!error.message.empty());
+    COMAP_FUZZ_CHECK(error.line >= 1 || error.error == comap::Error::kEmptyInput);
+    COMAP_FUZZ_CHECK(error.column >= 0);
+    return;
+  }
+  std::ostringstream out;
+  out << "id,x,y\n";
+  for (const auto& landmark : parsed->all()) {
+    COMAP_FUZZ_CHECK(landmark.id > 0);
+    COMAP_FUZZ_CHECK(landmark.p_map.allFinite());
+    out << landmark.id << ',' << comap::io::shortestNumberText(landmark.p_map.x()) << ','
+        << comap::io::shortestNumberText(landmark.p_map.y()) << '\n';
+  }
+  std::istringstream again(out.str());
+  const auto reread = comap::io::readKnownLandmarksCsv<Scalar>(again, "again.csv");
+  COMAP_FUZZ_CHECK(reread);
+  COMAP_FUZZ_CHECK(reread->all().size() == parsed->all().size());
+  for (std::size_t k = 0; k < parsed->all().size(); ++k) {
+    COMAP_FUZZ_CHECK(reread->all()[k].id == parsed->all()[k].id);
+    COMAP_FUZZ_CHECK(reread->all()[k].p_map == parsed->all()[k].p_map);
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  checkOne<double>(text);
+  checkOne<float>(text);
+  return 0;
+}
