@@ -536,3 +536,31 @@ TEST_CASE("a sighting alone makes the default solve joint") {
   REQUIRE(map.robotPose("beta"));
   CHECK(test::near(map.robotPose("beta")->T_map_robot, beta, 1e-8));
 }
+
+TEST_CASE("fuzz finding: an observation covariance near the largest double gave a landmark an infinite covariance") {
+  // fuzz_shared_map: the study's solver accepted a pose whose covariance reached 1e306; placing
+  // mark 9 (covariance 1.8e308) from it overflowed. A placement that overflows is left out.
+  comap::SharedMap<double> map;
+  comap::Matrix2<double> surveyed;
+  surveyed << 0.057904408313333988, 0.50765931140631437, 0.50765931140631437, 9.9412530614063144;
+  REQUIRE(map.addKnownLandmark(2, {8.9411770971491933, 9.9999999999999998e-13}, surveyed));
+  REQUIRE(map.addKnownLandmark(7, {9.9958813190460205, 2.644914211705327}));
+  const auto observation = [](comap::LandmarkId id, double x, double y, double xx, double xy, double yy) {
+    comap::Matrix2<double> covariance;
+    covariance << xx, xy, xy, yy;
+    return comap::Observation<double>{id, {x, y}, covariance};
+  };
+  const double tiny = 4.9406564584124654e-324;
+  REQUIRE(map.addRobot("r0", {observation(2, 9.9999999999999998e-13, 9.9607843114063144, 9.9607843114063144,
+                                          4.9607843114063144, 9.9607837200164795),
+                              observation(7, 9.9796305084601045, tiny, 1.0000000000000001e+300, tiny, tiny),
+                              observation(9, tiny, tiny, 1.7976931348623157e+308, 2.7450980385765433, 2.7994193276390433)}));
+  comap::SharedMapOptions<double> options;
+  options.solver = comap::PoseSolver::kStudyPairwise;
+  map.solve(options);
+  REQUIRE(map.robotPose("r0"));  // the pose itself is finite
+  for (const auto& landmark : map.unknownLandmarks()) {
+    CHECK(landmark.p_map.allFinite());
+    CHECK(landmark.covariance.allFinite());
+  }
+}

@@ -231,12 +231,7 @@ template <typename Scalar> class SharedMap {
         if (const Status qualified = qualifyPose(*robot.estimate, options); !qualified) robot.estimate = qualified.error();
       }
       if (!robot.estimate) continue;
-      for (const auto& observation : association.unknown) {
-        auto& entry = unknown_by_id[observation.id];
-        entry.id = observation.id;
-        entry.robots.push_back(robot.name);
-        entry.placements.push_back(projectToMap(*robot.estimate, observation));
-      }
+      for (const auto& observation : association.unknown) addPlacement(unknown_by_id, robot.name, *robot.estimate, observation);
       robot.estimate->cov_pose(2, 2) += options.heading_jitter_sigma * options.heading_jitter_sigma;
     }
     const Scalar gate = chiSquare2Quantile(options.fusion_gate_probability);
@@ -393,11 +388,7 @@ template <typename Scalar> class SharedMap {
       }
       robot.estimate = estimate;
       for (const auto& observation : robot.observations) {
-        if (known_.contains(observation.id)) continue;
-        auto& entry = unknown_by_id[observation.id];
-        entry.id = observation.id;
-        entry.robots.push_back(robot.name);
-        entry.placements.push_back(projectToMap(estimate, observation));
+        if (!known_.contains(observation.id)) addPlacement(unknown_by_id, robot.name, estimate, observation);
       }
     }
     return unknown_by_id;
@@ -423,6 +414,19 @@ template <typename Scalar> class SharedMap {
                                                [](const auto& a, const auto& b) { return a.covariance.trace() < b.covariance.trace(); });
     entry.p_map = most_certain->p_map;
     entry.covariance = most_certain->covariance;
+  }
+
+  /// Robot @p name's placement of @p observation, when it is finite: a covariance that overflows
+  /// (an observation or pose covariance near the largest Scalar, found by fuzzing) carries no
+  /// information, and the landmark is placed by the other robots or not at all.
+  static void addPlacement(std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>>& unknown_by_id, const std::string& name,
+                           const PoseEstimate<Scalar>& estimate, const Observation<Scalar>& observation) {
+    const MappedLandmark<Scalar> placement = projectToMap(estimate, observation);
+    if (!placement.p_map.allFinite() || !placement.covariance.allFinite()) return;
+    auto& entry = unknown_by_id[observation.id];
+    entry.id = observation.id;
+    entry.robots.push_back(name);
+    entry.placements.push_back(placement);
   }
 
   std::size_t robotIndex(const std::string& name) const {
