@@ -16,8 +16,24 @@ foreach(header IN LISTS comap_public_headers)
 endforeach()
 
 add_executable(comap_tests main.cpp ${comap_test_sources} ${comap_header_units})
+
+# The test files that instantiate the shared map, the simulator or the solvers compile in three
+# unity groups, so each group instantiates those templates (Eigen's sparse Cholesky among them)
+# once instead of once per file: this roughly halves the Debug and sanitizer builds on 2 cores.
+function(comap_unity_group name)
+  list(TRANSFORM ARGN PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
+  set_source_files_properties(${ARGN} PROPERTIES UNITY_GROUP "${name}")
+endfunction()
+comap_unity_group(maps shared_map_test.cpp area_test.cpp io/map_csv_test.cpp io/svg_map_test.cpp
+                  adapters/naoqi_simulated_test.cpp)
+comap_unity_group(simulation sim/experiment_test.cpp sim/pipeline_test.cpp accuracy/estimation_accuracy_test.cpp
+                  io/mrclam_evaluation_test.cpp study_pose_solver_test.cpp)
+comap_unity_group(solvers error_catalogue_test.cpp joint_solver_test.cpp crlb_test.cpp ml_pose_solver_test.cpp robust_pose_solver_test.cpp
+                  pose_estimate_test.cpp pose_solver_test.cpp)
+set_target_properties(comap_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 target_include_directories(comap_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(comap_tests PRIVATE comap::comap comap_warnings doctest::doctest)
 target_compile_definitions(comap_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")
-target_compile_definitions(comap_tests PRIVATE COMAP_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+target_compile_definitions(comap_tests PRIVATE COMAP_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+                                              COMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(comap_tests)

@@ -16,10 +16,6 @@ namespace test = comap::test;
 
 namespace {
 
-template <typename Scalar> comap::Vector2<Scalar> point(double x, double y) {
-  return {static_cast<Scalar>(x), static_cast<Scalar>(y)};
-}
-
 template <typename Scalar> comap::Matrix2<Scalar> matrix(double xx, double xy, double yy) {
   comap::Matrix2<Scalar> m;
   m << static_cast<Scalar>(xx), static_cast<Scalar>(xy), static_cast<Scalar>(xy), static_cast<Scalar>(yy);
@@ -28,15 +24,15 @@ template <typename Scalar> comap::Matrix2<Scalar> matrix(double xx, double xy, d
 
 /// The unit square (0, 0)-(1, 1), counter-clockwise.
 template <typename Scalar> comap::Area<Scalar> unitSquare() {
-  auto area = comap::makeArea<Scalar>({point<Scalar>(0, 0), point<Scalar>(1, 0), point<Scalar>(1, 1), point<Scalar>(0, 1)});
+  auto area = comap::makeArea<Scalar>({test::point<Scalar>(0, 0), test::point<Scalar>(1, 0), test::point<Scalar>(1, 1), test::point<Scalar>(0, 1)});
   REQUIRE(area);
   return *area;
 }
 
 /// An L: the 2 m square (0, 0)-(2, 2) without its top right quarter; reflex vertex at (1, 1).
 template <typename Scalar> comap::Area<Scalar> lShape() {
-  auto area = comap::makeArea<Scalar>({point<Scalar>(0, 0), point<Scalar>(2, 0), point<Scalar>(2, 1),
-                                       point<Scalar>(1, 1), point<Scalar>(1, 2), point<Scalar>(0, 2)});
+  auto area = comap::makeArea<Scalar>({test::point<Scalar>(0, 0), test::point<Scalar>(2, 0), test::point<Scalar>(2, 1),
+                                       test::point<Scalar>(1, 1), test::point<Scalar>(1, 2), test::point<Scalar>(0, 2)});
   REQUIRE(area);
   return *area;
 }
@@ -71,7 +67,7 @@ double sampledProbabilityOutsideL(const Eigen::Vector2d& mean, const Eigen::Matr
 template <typename Scalar> comap::SharedMap<Scalar> studyExperiment1() {
   comap::SharedMap<Scalar> map;
   const std::vector<std::pair<comap::LandmarkId, comap::Vector2<Scalar>>> known = {
-      {68, point<Scalar>(1.11, 2.40)}, {119, point<Scalar>(1.60, 1.89)}, {85, point<Scalar>(0.75, 2.15)}};
+      {68, test::point<Scalar>(1.11, 2.40)}, {119, test::point<Scalar>(1.60, 1.89)}, {85, test::point<Scalar>(0.75, 2.15)}};
   for (const auto& [id, p] : known) REQUIRE(map.addKnownLandmark(id, p));
   const Scalar sigma = Scalar(0.05);
   const auto observe = [&](const comap::Pose2<Scalar>& pose,
@@ -83,8 +79,8 @@ template <typename Scalar> comap::SharedMap<Scalar> studyExperiment1() {
   };
   const comap::Pose2<Scalar> bluenao{Scalar(0.58), Scalar(0.73), Scalar(1.50)};
   const comap::Pose2<Scalar> orangenao{Scalar(1.85), Scalar(0.50), Scalar(1.65)};
-  REQUIRE(map.addRobot("bluenao", observe(bluenao, {{107, point<Scalar>(-0.17, 0.94)}, {84, point<Scalar>(1.08, 0.92)}})));
-  REQUIRE(map.addRobot("orangenao", observe(orangenao, {{114, point<Scalar>(2.49, 0.46)}})));
+  REQUIRE(map.addRobot("bluenao", observe(bluenao, {{107, test::point<Scalar>(-0.17, 0.94)}, {84, test::point<Scalar>(1.08, 0.92)}})));
+  REQUIRE(map.addRobot("orangenao", observe(orangenao, {{114, test::point<Scalar>(2.49, 0.46)}})));
   return map;
 }
 
@@ -104,45 +100,45 @@ TEST_CASE_TEMPLATE("Area of the unit square: contains with its boundary and sign
   const comap::Area<Scalar> square = unitSquare<Scalar>();
   CHECK(square.edgeCount() == 4);
   CHECK(square.surface() == Scalar(1));
-  CHECK(square.contains(point<Scalar>(0.5, 0.5)));
-  CHECK(square.contains(point<Scalar>(1, 0.5)));   // on an edge
-  CHECK(square.contains(point<Scalar>(0, 0)));     // a vertex
-  CHECK(square.contains(point<Scalar>(1, 1)));
-  CHECK_FALSE(square.contains(point<Scalar>(1.25, 0.5)));
-  CHECK_FALSE(square.contains(point<Scalar>(0.5, -0.25)));
-  CHECK_FALSE(square.contains(point<Scalar>(2, 1)));  // on the line of the top edge, beyond it
+  CHECK(square.contains(test::point<Scalar>(0.5, 0.5)));
+  CHECK(square.contains(test::point<Scalar>(1, 0.5)));   // on an edge
+  CHECK(square.contains(test::point<Scalar>(0, 0)));     // a vertex
+  CHECK(square.contains(test::point<Scalar>(1, 1)));
+  CHECK_FALSE(square.contains(test::point<Scalar>(1.25, 0.5)));
+  CHECK_FALSE(square.contains(test::point<Scalar>(0.5, -0.25)));
+  CHECK_FALSE(square.contains(test::point<Scalar>(2, 1)));  // on the line of the top edge, beyond it
 
-  CHECK(*square.signedDistance(point<Scalar>(0.5, 0.5)) == Scalar(-0.5));
-  CHECK(*square.signedDistance(point<Scalar>(0.25, 0.5)) == Scalar(-0.25));
-  CHECK(*square.signedDistance(point<Scalar>(1, 0.5)) == Scalar(0));
-  CHECK(*square.signedDistance(point<Scalar>(1.25, 0.5)) == Scalar(0.25));
+  CHECK(*square.signedDistance(test::point<Scalar>(0.5, 0.5)) == Scalar(-0.5));
+  CHECK(*square.signedDistance(test::point<Scalar>(0.25, 0.5)) == Scalar(-0.25));
+  CHECK(*square.signedDistance(test::point<Scalar>(1, 0.5)) == Scalar(0));
+  CHECK(*square.signedDistance(test::point<Scalar>(1.25, 0.5)) == Scalar(0.25));
   // Beyond the corner (1, 1) the nearest point is the vertex: distance sqrt(0.75^2 + 1^2) = 1.25.
-  const auto corner = square.nearestBoundaryPoint(point<Scalar>(1.75, 2));
+  const auto corner = square.nearestBoundaryPoint(test::point<Scalar>(1.75, 2));
   REQUIRE(corner);
   CHECK(corner->distance == doctest::Approx(1.25).epsilon(tolerance<Scalar>()));
-  CHECK(corner->point == point<Scalar>(1, 1));
-  const auto side = square.nearestBoundaryPoint(point<Scalar>(0.25, -0.5));
+  CHECK(corner->point == test::point<Scalar>(1, 1));
+  const auto side = square.nearestBoundaryPoint(test::point<Scalar>(0.25, -0.5));
   REQUIRE(side);
   CHECK(side->edge == 0);  // (0, 0) -> (1, 0)
   CHECK(side->t == Scalar(0.25));
-  CHECK(side->point == point<Scalar>(0.25, 0));
+  CHECK(side->point == test::point<Scalar>(0.25, 0));
   CHECK(side->distance == Scalar(0.5));
 }
 
 TEST_CASE_TEMPLATE("Area keeps vertices counter-clockwise and answers alike for a clockwise input", Scalar, float,
                    double) {
   auto clockwise = comap::makeArea<Scalar>(
-      {point<Scalar>(0, 0), point<Scalar>(0, 1), point<Scalar>(1, 1), point<Scalar>(1, 0)});
+      {test::point<Scalar>(0, 0), test::point<Scalar>(0, 1), test::point<Scalar>(1, 1), test::point<Scalar>(1, 0)});
   REQUIRE(clockwise);
   CHECK(clockwise->surface() == Scalar(1));
-  CHECK(clockwise->vertices()[0] == point<Scalar>(1, 0));  // reversed
-  CHECK(clockwise->vertices()[3] == point<Scalar>(0, 0));
+  CHECK(clockwise->vertices()[0] == test::point<Scalar>(1, 0));  // reversed
+  CHECK(clockwise->vertices()[3] == test::point<Scalar>(0, 0));
   const comap::Area<Scalar> square = unitSquare<Scalar>();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> coordinate(-0.5, 1.5);
   for (int trial = 0; trial < 200; ++trial) {
     CAPTURE(trial);
-    const comap::Vector2<Scalar> p = point<Scalar>(coordinate(rng), coordinate(rng));
+    const comap::Vector2<Scalar> p = test::point<Scalar>(coordinate(rng), coordinate(rng));
     CHECK(clockwise->contains(p) == square.contains(p));
     CHECK(*clockwise->signedDistance(p) == *square.signedDistance(p));
     const bool inside_by_coordinates = p.x() >= 0 && p.x() <= 1 && p.y() >= 0 && p.y() <= 1;
@@ -154,8 +150,8 @@ TEST_CASE_TEMPLATE("Area Mahalanobis distance with an isotropic covariance is Eu
                    double) {
   const comap::Area<Scalar> square = unitSquare<Scalar>();
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(0.01, 0, 0.01);  // sigma = 0.1 m
-  const std::vector<comap::Vector2<Scalar>> means = {point<Scalar>(1.3, 0.5), point<Scalar>(0.5, -0.2),
-                                                     point<Scalar>(1.3, 1.4), point<Scalar>(0.5, 0.4)};
+  const std::vector<comap::Vector2<Scalar>> means = {test::point<Scalar>(1.3, 0.5), test::point<Scalar>(0.5, -0.2),
+                                                     test::point<Scalar>(1.3, 1.4), test::point<Scalar>(0.5, 0.4)};
   for (const auto& mean : means) {
     CAPTURE(mean.transpose());
     const auto mahalanobis = square.nearestBoundaryPointMahalanobis(mean, covariance);
@@ -165,12 +161,12 @@ TEST_CASE_TEMPLATE("Area Mahalanobis distance with an isotropic covariance is Eu
     CHECK(mahalanobis->distance == doctest::Approx(euclidean->distance / 0.1).epsilon(tolerance<Scalar>()));
     CHECK(test::near(mahalanobis->point, euclidean->point, Scalar(tolerance<Scalar>())));
   }
-  const auto report = square.check(point<Scalar>(1.3, 0.5), covariance);
+  const auto report = square.check(test::point<Scalar>(1.3, 0.5), covariance);
   REQUIRE(report);
   CHECK(report->outside);
   CHECK(report->signed_distance == doctest::Approx(0.3).epsilon(tolerance<Scalar>()));
   CHECK(report->signed_mahalanobis == doctest::Approx(3.0).epsilon(tolerance<Scalar>()));
-  const auto inside = square.check(point<Scalar>(0.5, 0.4), covariance);
+  const auto inside = square.check(test::point<Scalar>(0.5, 0.4), covariance);
   REQUIRE(inside);
   CHECK_FALSE(inside->outside);
   CHECK(inside->signed_distance == doctest::Approx(-0.4).epsilon(tolerance<Scalar>()));
@@ -186,20 +182,20 @@ TEST_CASE_TEMPLATE("Area Mahalanobis distance and constrained estimate with an a
   // d = (0.5, 0.5), C^-1 = (1 / 0.06) [[2, -1], [-1, 2]], d^T C^-1 d = 0.5 / 0.06, distance 2.89 > 2.5.
   // Constrained covariance C - C n n^T C / (n^T C n) = C - [[0.04, 0.02], [0.02, 0.01]] = diag(0, 0.03).
   const comap::Area<Scalar> square = unitSquare<Scalar>();
-  const comap::Vector2<Scalar> mean = point<Scalar>(1.5, 0.5);
+  const comap::Vector2<Scalar> mean = test::point<Scalar>(1.5, 0.5);
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(0.04, 0.02, 0.04);
   const auto nearest = square.nearestBoundaryPointMahalanobis(mean, covariance);
   REQUIRE(nearest);
   CHECK(nearest->edge == 1);  // (1, 0) -> (1, 1)
   CHECK(nearest->t == doctest::Approx(0.25).epsilon(tolerance<Scalar>()));
-  CHECK(test::near(nearest->point, point<Scalar>(1, 0.25), Scalar(tolerance<Scalar>())));
+  CHECK(test::near(nearest->point, test::point<Scalar>(1, 0.25), Scalar(tolerance<Scalar>())));
   CHECK(nearest->distance == doctest::Approx(2.5).epsilon(tolerance<Scalar>()));
 
   const auto constrained = square.constrain(mean, covariance);
   REQUIRE(constrained);
   CHECK(constrained->constrained);
   CHECK(constrained->edge == 1);
-  CHECK(test::near(constrained->p_map, point<Scalar>(1, 0.25), Scalar(tolerance<Scalar>())));
+  CHECK(test::near(constrained->p_map, test::point<Scalar>(1, 0.25), Scalar(tolerance<Scalar>())));
   CHECK(test::near(constrained->covariance, matrix<Scalar>(0, 0, 0.03), Scalar(tolerance<Scalar>())));
 
   // The brute force minimum over a fine sampling of the boundary agrees (and is never below).
@@ -223,13 +219,13 @@ TEST_CASE_TEMPLATE("Area constrains a mean beyond a corner to the vertex and col
   // Mahalanobis 5. C' = C - d d^T / (d^T C^-1 d) = 0.01 (I - u u^T), u = (0.6, -0.8):
   // 0.01 [[0.64, 0.48], [0.48, 0.36]].
   const comap::Area<Scalar> square = unitSquare<Scalar>();
-  const auto constrained = square.constrain(point<Scalar>(1.3, -0.4), matrix<Scalar>(0.01, 0, 0.01));
+  const auto constrained = square.constrain(test::point<Scalar>(1.3, -0.4), matrix<Scalar>(0.01, 0, 0.01));
   REQUIRE(constrained);
   CHECK(constrained->constrained);
-  CHECK(test::near(constrained->p_map, point<Scalar>(1, 0), Scalar(tolerance<Scalar>())));
+  CHECK(test::near(constrained->p_map, test::point<Scalar>(1, 0), Scalar(tolerance<Scalar>())));
   CHECK(test::near(constrained->covariance, matrix<Scalar>(0.0064, 0.0048, 0.0036), Scalar(tolerance<Scalar>())));
   CHECK(std::abs(constrained->covariance.determinant()) <= Scalar(tolerance<Scalar>()));
-  const auto report = square.check(point<Scalar>(1.3, -0.4), matrix<Scalar>(0.01, 0, 0.01));
+  const auto report = square.check(test::point<Scalar>(1.3, -0.4), matrix<Scalar>(0.01, 0, 0.01));
   REQUIRE(report);
   CHECK(report->signed_mahalanobis == doctest::Approx(5.0).epsilon(tolerance<Scalar>()));
 }
@@ -237,7 +233,7 @@ TEST_CASE_TEMPLATE("Area constrains a mean beyond a corner to the vertex and col
 TEST_CASE_TEMPLATE("Area leaves a mean inside unconstrained", Scalar, float, double) {
   const comap::Area<Scalar> square = unitSquare<Scalar>();
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(0.04, 0.01, 0.02);
-  for (const auto& mean : {point<Scalar>(0.5, 0.5), point<Scalar>(1, 0.5), point<Scalar>(0, 0)}) {
+  for (const auto& mean : {test::point<Scalar>(0.5, 0.5), test::point<Scalar>(1, 0.5), test::point<Scalar>(0, 0)}) {
     CAPTURE(mean.transpose());
     const auto constrained = square.constrain(mean, covariance);
     REQUIRE(constrained);
@@ -249,13 +245,13 @@ TEST_CASE_TEMPLATE("Area leaves a mean inside unconstrained", Scalar, float, dou
 
 TEST_CASE_TEMPLATE("Area probability outside is exact for half planes and quadrants", Scalar, float, double) {
   // A 200 sigma square around the mean's edge behaves as a half plane (or a quadrant at a corner).
-  auto big = comap::makeArea<Scalar>({point<Scalar>(0, 0), point<Scalar>(20, 0), point<Scalar>(20, 20),
-                                      point<Scalar>(0, 20)});
+  auto big = comap::makeArea<Scalar>({test::point<Scalar>(0, 0), test::point<Scalar>(20, 0), test::point<Scalar>(20, 20),
+                                      test::point<Scalar>(0, 20)});
   REQUIRE(big);
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(0.01, 0, 0.01);  // sigma 0.1
   const double tol = sizeof(Scalar) >= 8 ? 1e-9 : 1e-5;
   SUBCASE("on an edge: half the mass is outside, and the mean counts as inside") {
-    const auto report = big->check(point<Scalar>(10, 0), covariance);
+    const auto report = big->check(test::point<Scalar>(10, 0), covariance);
     REQUIRE(report);
     CHECK(report->probability_outside == doctest::Approx(0.5).epsilon(tol));
     CHECK_FALSE(report->outside);
@@ -264,13 +260,13 @@ TEST_CASE_TEMPLATE("Area probability outside is exact for half planes and quadra
     CHECK(report->signed_mahalanobis == Scalar(0));
   }
   SUBCASE("on a corner: three quarters") {
-    CHECK(big->check(point<Scalar>(0, 0), covariance)->probability_outside == doctest::Approx(0.75).epsilon(tol));
+    CHECK(big->check(test::point<Scalar>(0, 0), covariance)->probability_outside == doctest::Approx(0.75).epsilon(tol));
   }
   SUBCASE("d sigma outside an edge gives Phi(d) and d sigma inside 1 - Phi(d)") {
     for (const double d : {0.5, 1.0, 2.0, 3.0}) {
       CAPTURE(d);
-      const auto outside = big->check(point<Scalar>(10, -0.1 * d), covariance);
-      const auto inside = big->check(point<Scalar>(10, 0.1 * d), covariance);
+      const auto outside = big->check(test::point<Scalar>(10, -0.1 * d), covariance);
+      const auto inside = big->check(test::point<Scalar>(10, 0.1 * d), covariance);
       REQUIRE(outside);
       REQUIRE(inside);
       CHECK(outside->probability_outside == doctest::Approx(standardNormalCdf(d)).epsilon(tol));
@@ -280,14 +276,14 @@ TEST_CASE_TEMPLATE("Area probability outside is exact for half planes and quadra
   }
   SUBCASE("anisotropic: the sigma along the edge normal counts") {
     // sigma_y = 0.2, mean 0.3 below the edge y = 0: Phi(1.5).
-    const auto report = big->check(point<Scalar>(10, -0.3), matrix<Scalar>(0.01, 0.005, 0.04));
+    const auto report = big->check(test::point<Scalar>(10, -0.3), matrix<Scalar>(0.01, 0.005, 0.04));
     REQUIRE(report);
     CHECK(report->probability_outside == doctest::Approx(standardNormalCdf(1.5)).epsilon(tol));
     CHECK(report->signed_mahalanobis == doctest::Approx(1.5).epsilon(tol));
   }
   SUBCASE("far inside nothing is outside and far outside everything") {
-    CHECK(big->check(point<Scalar>(10, 10), covariance)->probability_outside == Scalar(0));
-    CHECK(big->check(point<Scalar>(-10, 10), covariance)->probability_outside == Scalar(1));
+    CHECK(big->check(test::point<Scalar>(10, 10), covariance)->probability_outside == Scalar(0));
+    CHECK(big->check(test::point<Scalar>(-10, 10), covariance)->probability_outside == Scalar(1));
   }
 }
 
@@ -295,30 +291,30 @@ TEST_CASE_TEMPLATE("Area of an L shape: contains and distances near the reflex v
                    float, double) {
   const comap::Area<Scalar> shape = lShape<Scalar>();
   CHECK(shape.surface() == Scalar(3));
-  CHECK(shape.contains(point<Scalar>(0.5, 1.5)));
-  CHECK(shape.contains(point<Scalar>(1.5, 0.5)));
-  CHECK(shape.contains(point<Scalar>(1, 1)));        // the reflex vertex
-  CHECK(shape.contains(point<Scalar>(1.5, 1)));      // on the notch's lower edge
-  CHECK_FALSE(shape.contains(point<Scalar>(1.5, 1.5)));  // in the notch, inside the convex hull
+  CHECK(shape.contains(test::point<Scalar>(0.5, 1.5)));
+  CHECK(shape.contains(test::point<Scalar>(1.5, 0.5)));
+  CHECK(shape.contains(test::point<Scalar>(1, 1)));        // the reflex vertex
+  CHECK(shape.contains(test::point<Scalar>(1.5, 1)));      // on the notch's lower edge
+  CHECK_FALSE(shape.contains(test::point<Scalar>(1.5, 1.5)));  // in the notch, inside the convex hull
   // In the notch: (1.6, 1.5) is 0.5 above edge y = 1 and 0.6 right of edge x = 1.
-  CHECK(*shape.signedDistance(point<Scalar>(1.6, 1.5)) == doctest::Approx(0.5).epsilon(tolerance<Scalar>()));
-  CHECK(*shape.signedDistance(point<Scalar>(1.3, 1.4)) == doctest::Approx(0.3).epsilon(tolerance<Scalar>()));
-  CHECK(*shape.signedDistance(point<Scalar>(0.4, 1.5)) == doctest::Approx(-0.4).epsilon(tolerance<Scalar>()));
+  CHECK(*shape.signedDistance(test::point<Scalar>(1.6, 1.5)) == doctest::Approx(0.5).epsilon(tolerance<Scalar>()));
+  CHECK(*shape.signedDistance(test::point<Scalar>(1.3, 1.4)) == doctest::Approx(0.3).epsilon(tolerance<Scalar>()));
+  CHECK(*shape.signedDistance(test::point<Scalar>(0.4, 1.5)) == doctest::Approx(-0.4).epsilon(tolerance<Scalar>()));
   // Inside near the reflex vertex: (0.8, 0.9) is 0.2 from the vertex's x and 0.1 from its y;
   // the nearest boundary point is the vertex at distance sqrt(0.05).
-  CHECK(*shape.signedDistance(point<Scalar>(0.8, 0.9)) == doctest::Approx(-std::sqrt(0.05)).epsilon(tolerance<Scalar>()));
+  CHECK(*shape.signedDistance(test::point<Scalar>(0.8, 0.9)) == doctest::Approx(-std::sqrt(0.05)).epsilon(tolerance<Scalar>()));
 
   // The covariance decides which notch edge is nearer: C = diag(0.01, 0.04) makes y = 1 (0.5 / 0.2 = 2.5)
   // nearer than x = 1 (0.5 / 0.1 = 5); C = diag(0.04, 0.01) the other way round.
-  const comap::Vector2<Scalar> notch = point<Scalar>(1.5, 1.5);
+  const comap::Vector2<Scalar> notch = test::point<Scalar>(1.5, 1.5);
   const auto wide_x = shape.constrain(notch, matrix<Scalar>(0.01, 0, 0.04));
   REQUIRE(wide_x);
-  CHECK(test::near(wide_x->p_map, point<Scalar>(1.5, 1), Scalar(tolerance<Scalar>())));
+  CHECK(test::near(wide_x->p_map, test::point<Scalar>(1.5, 1), Scalar(tolerance<Scalar>())));
   CHECK(test::near(wide_x->covariance, matrix<Scalar>(0.01, 0, 0), Scalar(tolerance<Scalar>())));
   CHECK(wide_x->edge == 2);  // (2, 1) -> (1, 1)
   const auto wide_y = shape.constrain(notch, matrix<Scalar>(0.04, 0, 0.01));
   REQUIRE(wide_y);
-  CHECK(test::near(wide_y->p_map, point<Scalar>(1, 1.5), Scalar(tolerance<Scalar>())));
+  CHECK(test::near(wide_y->p_map, test::point<Scalar>(1, 1.5), Scalar(tolerance<Scalar>())));
   CHECK(test::near(wide_y->covariance, matrix<Scalar>(0, 0, 0.01), Scalar(tolerance<Scalar>())));
   CHECK(wide_y->edge == 3);  // (1, 1) -> (1, 2)
   const auto report = shape.check(notch, matrix<Scalar>(0.01, 0, 0.04));
@@ -337,7 +333,7 @@ TEST_CASE_TEMPLATE("Area probability outside of an L shape matches a seeded Mont
                         Case{1.5, 1.5, 0.25, 0, 0.25}, Case{0.3, 0.2, 0.02, 0.01, 0.03}}) {
     CAPTURE(c.x);
     CAPTURE(c.y);
-    const comap::Vector2<Scalar> mean = point<Scalar>(c.x, c.y);
+    const comap::Vector2<Scalar> mean = test::point<Scalar>(c.x, c.y);
     const comap::Matrix2<Scalar> covariance = matrix<Scalar>(c.xx, c.xy, c.yy);
     const auto report = shape.check(mean, covariance);
     REQUIRE(report);
@@ -352,43 +348,43 @@ TEST_CASE_TEMPLATE("makeArea rejects invalid polygons", Scalar, float, double) {
   using Polygon = comap::Polygon2<Scalar>;
   SUBCASE("kInvalidPolygon: fewer than 3 vertices") {
     CHECK(test::errorOf(comap::makeArea(Polygon{})) == comap::Error::kInvalidPolygon);
-    CHECK(test::errorOf(comap::makeArea(Polygon{point<Scalar>(0, 0), point<Scalar>(1, 0)})) ==
+    CHECK(test::errorOf(comap::makeArea(Polygon{test::point<Scalar>(0, 0), test::point<Scalar>(1, 0)})) ==
           comap::Error::kInvalidPolygon);
   }
   SUBCASE("kInvalidPolygon: collinear vertices, zero area") {
-    CHECK(test::errorOf(comap::makeArea(Polygon{point<Scalar>(0, 0), point<Scalar>(1, 0), point<Scalar>(2, 0)})) ==
+    CHECK(test::errorOf(comap::makeArea(Polygon{test::point<Scalar>(0, 0), test::point<Scalar>(1, 0), test::point<Scalar>(2, 0)})) ==
           comap::Error::kInvalidPolygon);
   }
   SUBCASE("kInvalidPolygon: a repeated vertex") {
-    CHECK(test::errorOf(comap::makeArea(Polygon{point<Scalar>(0, 0), point<Scalar>(1, 0), point<Scalar>(1, 0),
-                                                point<Scalar>(0, 1)})) == comap::Error::kInvalidPolygon);
+    CHECK(test::errorOf(comap::makeArea(Polygon{test::point<Scalar>(0, 0), test::point<Scalar>(1, 0), test::point<Scalar>(1, 0),
+                                                test::point<Scalar>(0, 1)})) == comap::Error::kInvalidPolygon);
   }
   SUBCASE("kInvalidPolygon: a bow tie crosses itself") {
-    CHECK(test::errorOf(comap::makeArea(Polygon{point<Scalar>(0, 0), point<Scalar>(1, 1), point<Scalar>(1, 0),
-                                                point<Scalar>(0, 1)})) == comap::Error::kInvalidPolygon);
+    CHECK(test::errorOf(comap::makeArea(Polygon{test::point<Scalar>(0, 0), test::point<Scalar>(1, 1), test::point<Scalar>(1, 0),
+                                                test::point<Scalar>(0, 1)})) == comap::Error::kInvalidPolygon);
   }
   SUBCASE("kInvalidPolygon: a vertex touching a non-adjacent edge") {
-    CHECK(test::errorOf(comap::makeArea(Polygon{point<Scalar>(0, 0), point<Scalar>(2, 0), point<Scalar>(2, 2),
-                                                point<Scalar>(1, 0.0), point<Scalar>(0, 2)})) ==
+    CHECK(test::errorOf(comap::makeArea(Polygon{test::point<Scalar>(0, 0), test::point<Scalar>(2, 0), test::point<Scalar>(2, 2),
+                                                test::point<Scalar>(1, 0.0), test::point<Scalar>(0, 2)})) ==
           comap::Error::kInvalidPolygon);
   }
   SUBCASE("kInvalidPolygon: an edge folding back along the previous one") {
-    CHECK(test::errorOf(comap::makeArea(Polygon{point<Scalar>(0, 0), point<Scalar>(2, 0), point<Scalar>(1, 0),
-                                                point<Scalar>(1, 1)})) == comap::Error::kInvalidPolygon);
+    CHECK(test::errorOf(comap::makeArea(Polygon{test::point<Scalar>(0, 0), test::point<Scalar>(2, 0), test::point<Scalar>(1, 0),
+                                                test::point<Scalar>(1, 1)})) == comap::Error::kInvalidPolygon);
   }
   SUBCASE("kNonFiniteInput: a NaN or Inf vertex") {
     const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
     const Scalar inf = std::numeric_limits<Scalar>::infinity();
-    CHECK(test::errorOf(comap::makeArea(Polygon{point<Scalar>(0, 0), point<Scalar>(1, 0),
+    CHECK(test::errorOf(comap::makeArea(Polygon{test::point<Scalar>(0, 0), test::point<Scalar>(1, 0),
                                                 comap::Vector2<Scalar>(nan, Scalar(1))})) ==
           comap::Error::kNonFiniteInput);
-    CHECK(test::errorOf(comap::makeArea(Polygon{point<Scalar>(0, 0), point<Scalar>(1, 0),
+    CHECK(test::errorOf(comap::makeArea(Polygon{test::point<Scalar>(0, 0), test::point<Scalar>(1, 0),
                                                 comap::Vector2<Scalar>(Scalar(1), inf)})) ==
           comap::Error::kNonFiniteInput);
   }
   SUBCASE("collinear consecutive vertices that do not fold back are accepted") {
-    const auto area = comap::makeArea(Polygon{point<Scalar>(0, 0), point<Scalar>(1, 0), point<Scalar>(2, 0),
-                                              point<Scalar>(2, 2), point<Scalar>(0, 2)});
+    const auto area = comap::makeArea(Polygon{test::point<Scalar>(0, 0), test::point<Scalar>(1, 0), test::point<Scalar>(2, 0),
+                                              test::point<Scalar>(2, 2), test::point<Scalar>(0, 2)});
     REQUIRE(area);
     CHECK(area->surface() == Scalar(4));
   }
@@ -405,7 +401,7 @@ TEST_CASE_TEMPLATE("Area reports NaN inputs and invalid covariances", Scalar, fl
   CHECK(test::errorOf(square.nearestBoundaryPointMahalanobis(bad_point, covariance)) == comap::Error::kNonFiniteInput);
   CHECK(test::errorOf(square.check(bad_point, covariance)) == comap::Error::kNonFiniteInput);
   CHECK(test::errorOf(square.constrain(bad_point, covariance)) == comap::Error::kNonFiniteInput);
-  const comap::Vector2<Scalar> good = point<Scalar>(1.5, 0.5);
+  const comap::Vector2<Scalar> good = test::point<Scalar>(1.5, 0.5);
   CHECK(test::errorOf(square.check(good, matrix<Scalar>(0.01, nan, 0.01))) == comap::Error::kNonFiniteInput);
   CHECK(test::errorOf(square.check(good, matrix<Scalar>(0, 0, 0))) == comap::Error::kInvalidCovariance);
   CHECK(test::errorOf(square.check(good, matrix<Scalar>(0.01, 0, -0.01))) == comap::Error::kInvalidCovariance);
@@ -417,13 +413,13 @@ TEST_CASE_TEMPLATE("Area handles tiny covariances without underflow", Scalar, fl
   // sigma 1e-9 m: Mahalanobis distances of 1e8 and a constrained estimate exactly on the edge.
   const comap::Area<Scalar> square = unitSquare<Scalar>();
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(1e-18, 0, 1e-18);
-  const auto report = square.check(point<Scalar>(1.1, 0.5), covariance);
+  const auto report = square.check(test::point<Scalar>(1.1, 0.5), covariance);
   REQUIRE(report);
   CHECK(report->signed_mahalanobis == doctest::Approx(1e8).epsilon(1e-4));
   CHECK(report->probability_outside == Scalar(1));
-  const auto constrained = square.constrain(point<Scalar>(1.1, 0.5), covariance);
+  const auto constrained = square.constrain(test::point<Scalar>(1.1, 0.5), covariance);
   REQUIRE(constrained);
-  CHECK(test::near(constrained->p_map, point<Scalar>(1, 0.5), Scalar(1e-6)));
+  CHECK(test::near(constrained->p_map, test::point<Scalar>(1, 0.5), Scalar(1e-6)));
 }
 
 TEST_CASE_TEMPLATE("SharedMap reports the study landmark 107 outside its 2.40 m square and constrains it on request",
@@ -442,8 +438,8 @@ TEST_CASE_TEMPLATE("SharedMap reports the study landmark 107 outside its 2.40 m 
     CHECK(landmark.unconstrained_covariance == landmark.covariance);
   }
 
-  auto square = comap::makeArea<Scalar>({point<Scalar>(0, 0), point<Scalar>(2.4, 0), point<Scalar>(2.4, 2.4),
-                                         point<Scalar>(0, 2.4)});
+  auto square = comap::makeArea<Scalar>({test::point<Scalar>(0, 0), test::point<Scalar>(2.4, 0), test::point<Scalar>(2.4, 2.4),
+                                         test::point<Scalar>(0, 2.4)});
   REQUIRE(square);
   options.area = *square;
   map.solve(options);

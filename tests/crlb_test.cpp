@@ -22,14 +22,6 @@ namespace test = comap::test;
 
 namespace {
 
-/// Largest absolute entry difference relative to the largest absolute entry of @p expected.
-template <typename Derived>
-double relativeError(const Eigen::MatrixBase<Derived>& actual, const Eigen::Matrix3d& expected) {
-  return (actual.template cast<double>() - expected).cwiseAbs().maxCoeff() / expected.cwiseAbs().maxCoeff();
-}
-
-template <typename Scalar> double relativeTolerance() { return sizeof(Scalar) >= 8 ? 1e-9 : 2e-3; }
-
 /// A sensor with isotropic noise sigma^2 I, for the closed form of notes/estimation.md 3.3.
 template <typename Scalar> struct IsotropicModel {
   Scalar sigma = Scalar(0.05);
@@ -83,10 +75,10 @@ TEST_CASE_TEMPLATE("predictPoseCovariance with RangeBearingModel inverts poseInf
       correspondences.push_back({1, observation.p_robot, observation.covariance, p_map, Eigen::Matrix2d::Zero()});
     }
     const Eigen::Matrix3d expected = comap::poseInformation(correspondences, T).inverse();
-    CHECK(relativeError(*predicted, expected) <= relativeTolerance<Scalar>());
+    CHECK(test::relativeError(*predicted, expected) <= test::relativeTolerance<Scalar>());
     // Oracle 2: the EKF range-bearing Jacobian, an independent parametrization.
     const Eigen::Matrix3d ekf = ekfInformation(T, landmarks_d, double(model.sigma_range), double(model.sigma_bearing)).inverse();
-    CHECK(relativeError(*predicted, ekf) <= (sizeof(Scalar) >= 8 ? 1e-7 : 2e-3));
+    CHECK(test::relativeError(*predicted, ekf) <= (sizeof(Scalar) >= 8 ? 1e-7 : 2e-3));
   }
 }
 
@@ -116,7 +108,7 @@ TEST_CASE_TEMPLATE("predictPoseCovariance with isotropic noise equals the closed
     expected.bottomLeftCorner<1, 2>() = -v.transpose() / spread;
     expected(2, 2) = 1.0 / spread;
     expected *= sigma * sigma;
-    CHECK(relativeError(*predicted, expected) <= relativeTolerance<Scalar>());
+    CHECK(test::relativeError(*predicted, expected) <= test::relativeTolerance<Scalar>());
   }
 }
 
@@ -223,7 +215,7 @@ TEST_CASE_TEMPLATE("predictPoseCovariance with NaomarkModel inverts poseInformat
                            c.p_map.template cast<double>(), Eigen::Matrix2d::Zero()});
     }
     const Eigen::Matrix3d expected = comap::poseInformation(as_double, truth.template cast<double>()).inverse();
-    CHECK(relativeError(*predicted, expected) <= (sizeof(Scalar) >= 8 ? 1e-9 : 1e-2));
+    CHECK(test::relativeError(*predicted, expected) <= (sizeof(Scalar) >= 8 ? 1e-9 : 1e-2));
   }
 }
 

@@ -1,5 +1,7 @@
 #include <comap/geometry.hpp>
 
+#include "support/map_fixtures.hpp"
+
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -7,38 +9,36 @@
 #include <random>
 #include <vector>
 
+namespace test = comap::test;
+
 namespace {
 
-template <typename Scalar> comap::Vector2<Scalar> point(double x, double y) {
-  return comap::Vector2<Scalar>(Scalar(x), Scalar(y));
-}
-
 template <typename Scalar> comap::Segment2<Scalar> segment(double x1, double y1, double x2, double y2) {
-  return comap::Segment2<Scalar>{point<Scalar>(x1, y1), point<Scalar>(x2, y2)};
+  return comap::Segment2<Scalar>{test::point<Scalar>(x1, y1), test::point<Scalar>(x2, y2)};
 }
 
 template <typename Scalar> comap::Polygon2<Scalar> unitSquare() {
-  return {point<Scalar>(0, 0), point<Scalar>(1, 0), point<Scalar>(1, 1), point<Scalar>(0, 1)};
+  return {test::point<Scalar>(0, 0), test::point<Scalar>(1, 0), test::point<Scalar>(1, 1), test::point<Scalar>(0, 1)};
 }
 
 }  // namespace
 
 TEST_SUITE("geometry") {
 TEST_CASE_TEMPLATE("cross2 is positive for a counter-clockwise turn", Scalar, float, double) {
-  CHECK(comap::cross2<Scalar>(point<Scalar>(1, 0), point<Scalar>(0, 1)) == Scalar(1));
-  CHECK(comap::cross2<Scalar>(point<Scalar>(0, 1), point<Scalar>(1, 0)) == Scalar(-1));
-  CHECK(comap::cross2<Scalar>(point<Scalar>(2, 3), point<Scalar>(4, 6)) == Scalar(0));
+  CHECK(comap::cross2<Scalar>(test::point<Scalar>(1, 0), test::point<Scalar>(0, 1)) == Scalar(1));
+  CHECK(comap::cross2<Scalar>(test::point<Scalar>(0, 1), test::point<Scalar>(1, 0)) == Scalar(-1));
+  CHECK(comap::cross2<Scalar>(test::point<Scalar>(2, 3), test::point<Scalar>(4, 6)) == Scalar(0));
 }
 
 TEST_CASE_TEMPLATE("distanceToSegment measures to the interior or to the nearer end", Scalar, float, double) {
   const auto wall = segment<Scalar>(0, 0, 2, 0);
-  CHECK(comap::distanceToSegment(point<Scalar>(1, 0.5), wall) == doctest::Approx(0.5));
-  CHECK(comap::distanceToSegment(point<Scalar>(3, 0), wall) == doctest::Approx(1.0));
-  CHECK(comap::distanceToSegment(point<Scalar>(-3, 4), wall) == doctest::Approx(5.0));
-  CHECK(comap::distanceToSegment(point<Scalar>(1, 0), wall) == Scalar(0));
+  CHECK(comap::distanceToSegment(test::point<Scalar>(1, 0.5), wall) == doctest::Approx(0.5));
+  CHECK(comap::distanceToSegment(test::point<Scalar>(3, 0), wall) == doctest::Approx(1.0));
+  CHECK(comap::distanceToSegment(test::point<Scalar>(-3, 4), wall) == doctest::Approx(5.0));
+  CHECK(comap::distanceToSegment(test::point<Scalar>(1, 0), wall) == Scalar(0));
   // A degenerate segment is a point.
-  CHECK(comap::distanceToSegment(point<Scalar>(3, 4), segment<Scalar>(0, 0, 0, 0)) == doctest::Approx(5.0));
-  const auto closest = comap::closestPointOnSegment(point<Scalar>(0.5, -2), wall);
+  CHECK(comap::distanceToSegment(test::point<Scalar>(3, 4), segment<Scalar>(0, 0, 0, 0)) == doctest::Approx(5.0));
+  const auto closest = comap::closestPointOnSegment(test::point<Scalar>(0.5, -2), wall);
   CHECK(closest.x() == doctest::Approx(0.5));
   CHECK(closest.y() == Scalar(0));
 }
@@ -85,39 +85,39 @@ TEST_CASE_TEMPLATE("signedArea is the shoelace area with the orientation as its 
   CHECK(comap::signedArea(square) == Scalar(1));
   std::reverse(square.begin(), square.end());
   CHECK(comap::signedArea(square) == Scalar(-1));
-  const comap::Polygon2<Scalar> triangle = {point<Scalar>(0, 0), point<Scalar>(4, 0), point<Scalar>(0, 3)};
+  const comap::Polygon2<Scalar> triangle = {test::point<Scalar>(0, 0), test::point<Scalar>(4, 0), test::point<Scalar>(0, 3)};
   CHECK(comap::signedArea(triangle) == Scalar(6));
-  CHECK(comap::signedArea(comap::Polygon2<Scalar>{point<Scalar>(0, 0), point<Scalar>(1, 1)}) == Scalar(0));
+  CHECK(comap::signedArea(comap::Polygon2<Scalar>{test::point<Scalar>(0, 0), test::point<Scalar>(1, 1)}) == Scalar(0));
 }
 
 TEST_CASE_TEMPLATE("pointInPolygon follows the even-odd rule and counts the boundary as inside", Scalar, float,
                    double) {
   const auto square = unitSquare<Scalar>();
-  CHECK(comap::pointInPolygon(point<Scalar>(0.5, 0.5), square));
-  CHECK_FALSE(comap::pointInPolygon(point<Scalar>(1.5, 0.5), square));
-  CHECK_FALSE(comap::pointInPolygon(point<Scalar>(-0.17, 0.5), square));  // the study's landmark 107
-  CHECK(comap::pointInPolygon(point<Scalar>(1.0, 0.5), square));           // on an edge
-  CHECK(comap::pointInPolygon(point<Scalar>(0.0, 0.0), square));           // on a vertex
-  CHECK_FALSE(comap::pointInPolygon(point<Scalar>(1.01, 0.5), square));
-  CHECK(comap::pointInPolygon(point<Scalar>(1.01, 0.5), square, Scalar(0.02)));
+  CHECK(comap::pointInPolygon(test::point<Scalar>(0.5, 0.5), square));
+  CHECK_FALSE(comap::pointInPolygon(test::point<Scalar>(1.5, 0.5), square));
+  CHECK_FALSE(comap::pointInPolygon(test::point<Scalar>(-0.17, 0.5), square));  // the study's landmark 107
+  CHECK(comap::pointInPolygon(test::point<Scalar>(1.0, 0.5), square));           // on an edge
+  CHECK(comap::pointInPolygon(test::point<Scalar>(0.0, 0.0), square));           // on a vertex
+  CHECK_FALSE(comap::pointInPolygon(test::point<Scalar>(1.01, 0.5), square));
+  CHECK(comap::pointInPolygon(test::point<Scalar>(1.01, 0.5), square, Scalar(0.02)));
   // A concave U: the notch is outside.
-  const comap::Polygon2<Scalar> u_shape = {point<Scalar>(0, 0), point<Scalar>(3, 0), point<Scalar>(3, 3),
-                                           point<Scalar>(2, 3), point<Scalar>(2, 1), point<Scalar>(1, 1),
-                                           point<Scalar>(1, 3), point<Scalar>(0, 3)};
-  CHECK_FALSE(comap::pointInPolygon(point<Scalar>(1.5, 2.0), u_shape));
-  CHECK(comap::pointInPolygon(point<Scalar>(0.5, 2.0), u_shape));
-  CHECK(comap::pointInPolygon(point<Scalar>(1.5, 0.5), u_shape));
-  CHECK_FALSE(comap::pointInPolygon(point<Scalar>(0.5, 0.5), comap::Polygon2<Scalar>{point<Scalar>(0, 0),
-                                                                                        point<Scalar>(1, 1)}));
+  const comap::Polygon2<Scalar> u_shape = {test::point<Scalar>(0, 0), test::point<Scalar>(3, 0), test::point<Scalar>(3, 3),
+                                           test::point<Scalar>(2, 3), test::point<Scalar>(2, 1), test::point<Scalar>(1, 1),
+                                           test::point<Scalar>(1, 3), test::point<Scalar>(0, 3)};
+  CHECK_FALSE(comap::pointInPolygon(test::point<Scalar>(1.5, 2.0), u_shape));
+  CHECK(comap::pointInPolygon(test::point<Scalar>(0.5, 2.0), u_shape));
+  CHECK(comap::pointInPolygon(test::point<Scalar>(1.5, 0.5), u_shape));
+  CHECK_FALSE(comap::pointInPolygon(test::point<Scalar>(0.5, 0.5), comap::Polygon2<Scalar>{test::point<Scalar>(0, 0),
+                                                                                        test::point<Scalar>(1, 1)}));
 }
 
 TEST_CASE_TEMPLATE("distanceToBoundary is the distance to the nearest edge inside or out", Scalar, float, double) {
   const auto square = unitSquare<Scalar>();
-  CHECK(comap::distanceToBoundary(point<Scalar>(0.5, 0.5), square) == doctest::Approx(0.5));
-  CHECK(comap::distanceToBoundary(point<Scalar>(0.5, 0.9), square) == doctest::Approx(0.1).epsilon(1e-5));
-  CHECK(comap::distanceToBoundary(point<Scalar>(-0.17, 0.5), square) == doctest::Approx(0.17).epsilon(1e-5));
-  CHECK(comap::distanceToBoundary(point<Scalar>(2, 2), square) == doctest::Approx(std::sqrt(2.0)));
-  CHECK(std::isinf(comap::distanceToBoundary(point<Scalar>(0, 0), comap::Polygon2<Scalar>{})));
+  CHECK(comap::distanceToBoundary(test::point<Scalar>(0.5, 0.5), square) == doctest::Approx(0.5));
+  CHECK(comap::distanceToBoundary(test::point<Scalar>(0.5, 0.9), square) == doctest::Approx(0.1).epsilon(1e-5));
+  CHECK(comap::distanceToBoundary(test::point<Scalar>(-0.17, 0.5), square) == doctest::Approx(0.17).epsilon(1e-5));
+  CHECK(comap::distanceToBoundary(test::point<Scalar>(2, 2), square) == doctest::Approx(std::sqrt(2.0)));
+  CHECK(std::isinf(comap::distanceToBoundary(test::point<Scalar>(0, 0), comap::Polygon2<Scalar>{})));
   CHECK(comap::edgesOf(square).size() == 4);
 }
 
@@ -131,8 +131,8 @@ TEST_CASE_TEMPLATE("areaFromWalls finds the outer loop and ignores a wall agains
   const auto area = comap::areaFromWalls(walls);
   REQUIRE(area.size() == 4);
   CHECK(std::abs(comap::signedArea(area)) == doctest::Approx(2.4 * 2.4).epsilon(1e-5));
-  CHECK(comap::pointInPolygon(point<Scalar>(1.2, 1.2), area));
-  CHECK_FALSE(comap::pointInPolygon(point<Scalar>(2.5, 1.2), area));
+  CHECK(comap::pointInPolygon(test::point<Scalar>(1.2, 1.2), area));
+  CHECK_FALSE(comap::pointInPolygon(test::point<Scalar>(2.5, 1.2), area));
   // Ends that miss by less than the tolerance still join; a gap does not.
   const std::vector<comap::Segment2<Scalar>> nearly = {segment<Scalar>(0, 0, 1, 0), segment<Scalar>(1.005, 0, 1, 1),
                                                        segment<Scalar>(1, 1, 0, 0.004)};

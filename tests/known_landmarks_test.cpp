@@ -49,6 +49,10 @@ TEST_CASE_TEMPLATE("KnownLandmarks::add rejects bad input and adds nothing", Sca
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   const Scalar inf = std::numeric_limits<Scalar>::infinity();
 
+  SUBCASE("kInvalidId: id 0 means no mark to NAOqi") {
+    CHECK(test::errorOf(known.add(0, comap::Vector2<Scalar>(Scalar(5), Scalar(5)))) == comap::Error::kInvalidId);
+    CHECK(known.find(0) == nullptr);
+  }
   SUBCASE("kDuplicateId") {
     const comap::Status status = known.add(1, comap::Vector2<Scalar>(Scalar(5), Scalar(5)));
     REQUIRE_FALSE(status);

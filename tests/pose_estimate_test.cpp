@@ -13,18 +13,6 @@
 
 namespace test = comap::test;
 
-namespace {
-
-/// Largest absolute entry difference relative to the largest absolute entry of @p expected.
-template <typename Derived>
-double relativeError(const Eigen::MatrixBase<Derived>& actual, const Eigen::Matrix3d& expected) {
-  return (actual.template cast<double>() - expected).cwiseAbs().maxCoeff() / expected.cwiseAbs().maxCoeff();
-}
-
-template <typename Scalar> double relativeTolerance() { return sizeof(Scalar) >= 8 ? 1e-9 : 2e-3; }
-
-}  // namespace
-
 TEST_SUITE("pose_estimate") {
 TEST_CASE_TEMPLATE("residual is p_map - (R p_robot + t) on a hand case", Scalar, float, double) {
   comap::Correspondence<Scalar> c;
@@ -81,9 +69,9 @@ TEST_CASE_TEMPLATE("poseInformation with isotropic sigma equals the closed form"
       return covariance;
     }();
     const comap::Matrix3<Scalar> information = comap::poseInformation(correspondences, truth);
-    CHECK(relativeError(information, expected_information) <= relativeTolerance<Scalar>());
+    CHECK(test::relativeError(information, expected_information) <= test::relativeTolerance<Scalar>());
     const Eigen::Matrix3d covariance = information.template cast<double>().inverse();
-    CHECK(relativeError(covariance, expected_covariance) <= relativeTolerance<Scalar>());
+    CHECK(test::relativeError(covariance, expected_covariance) <= test::relativeTolerance<Scalar>());
   }
 }
 
@@ -122,7 +110,7 @@ TEST_CASE_TEMPLATE("poseInformation equals J^T W J with a numerical Jacobian of 
       expected += jacobian.transpose() * weight * jacobian;
     }
     const comap::Matrix3<Scalar> information = comap::poseInformation(correspondences, truth);
-    CHECK(relativeError(information, expected) <= (sizeof(Scalar) >= 8 ? 1e-7 : 2e-3));
+    CHECK(test::relativeError(information, expected) <= (sizeof(Scalar) >= 8 ? 1e-7 : 2e-3));
   }
 }
 

@@ -30,12 +30,6 @@ const std::vector<double>& specialHeadings() {
   return headings;
 }
 
-/// Largest absolute entry difference relative to the largest absolute entry of @p expected.
-template <typename Derived>
-double relativeError(const Eigen::MatrixBase<Derived>& actual, const Eigen::Matrix3d& expected) {
-  return (actual.template cast<double>() - expected).cwiseAbs().maxCoeff() / expected.cwiseAbs().maxCoeff();
-}
-
 template <typename Scalar> std::vector<comap::Correspondence<double>> toDouble(
     const std::vector<comap::Correspondence<Scalar>>& correspondences) {
   std::vector<comap::Correspondence<double>> result;
@@ -246,7 +240,7 @@ TEST_CASE_TEMPLATE("solvePose2 treats a duplicated correspondence as one with do
     REQUIRE(b);
     const Scalar tol = sizeof(Scalar) >= 8 ? Scalar(1e-9) : Scalar(1e-4);
     CHECK(test::near(a->T_map_robot, b->T_map_robot, tol));
-    CHECK(relativeError(a->cov_pose, b->cov_pose.template cast<double>()) <= double(tol));
+    CHECK(test::relativeError(a->cov_pose, b->cov_pose.template cast<double>()) <= double(tol));
     CHECK(double(a->cost) == doctest::Approx(double(b->cost)).epsilon(double(tol)));
     CHECK(double(a->rms_residual) == doctest::Approx(double(b->rms_residual)).epsilon(double(tol)));
     // ... and the weight matters: the undoubled problem gives a different pose.
@@ -274,7 +268,7 @@ TEST_CASE_TEMPLATE("solvePose2 cov_pose equals the inverse of poseInformation fo
     REQUIRE(estimate);
     const Eigen::Matrix3d expected =
         comap::poseInformation(toDouble(correspondences), truth.template cast<double>()).inverse();
-    CHECK(relativeError(estimate->cov_pose, expected) <= (sizeof(Scalar) >= 8 ? 1e-9 : 2e-3));
+    CHECK(test::relativeError(estimate->cov_pose, expected) <= (sizeof(Scalar) >= 8 ? 1e-9 : 2e-3));
   }
 }
 

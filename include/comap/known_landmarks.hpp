@@ -23,8 +23,10 @@ template <typename Scalar> class KnownLandmarks {
  public:
   /// @brief Add a landmark.
   /// @param covariance zero for a surveyed mark, else symmetric positive definite
-  /// @return kDuplicateId, kNonFiniteInput or kInvalidCovariance; nothing is added on error
+  /// @return kInvalidId (id 0: NAOqi's "no mark", never observed), kDuplicateId, kNonFiniteInput
+  /// or kInvalidCovariance; nothing is added on error
   Status add(LandmarkId id, const Vector2<Scalar>& p_map, const Matrix2<Scalar>& covariance = Matrix2<Scalar>::Zero()) {
+    if (id == 0) return Error::kInvalidId;
     if (!p_map.allFinite() || !covariance.allFinite()) return Error::kNonFiniteInput;
     if (!covariance.isZero(Scalar(0))) {
       if (const Status valid = checkCovariance(covariance); !valid) return valid.error();

@@ -161,7 +161,7 @@ template <typename Scalar> struct UnknownLandmarkEstimate {
 /// observations, call solve(), then read robots, unknown landmarks and relative positions.
 template <typename Scalar> class SharedMap {
  public:
-  /// @return kDuplicateId, kNonFiniteInput, kInvalidCovariance (see KnownLandmarks::add)
+  /// @return kInvalidId (id 0), kDuplicateId, kNonFiniteInput, kInvalidCovariance (see KnownLandmarks::add)
   Status addKnownLandmark(LandmarkId id, const Vector2<Scalar>& p_map,
                           const Matrix2<Scalar>& covariance = Matrix2<Scalar>::Zero()) {
     solved_ = false;

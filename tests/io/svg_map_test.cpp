@@ -23,34 +23,26 @@ namespace test = comap::test;
 
 namespace {
 
-template <typename Scalar> comap::Vector2<Scalar> point(double x, double y) {
-  return {static_cast<Scalar>(x), static_cast<Scalar>(y)};
-}
-
-template <typename Scalar> comap::Pose2<Scalar> pose(double x, double y, double heading) {
-  return {static_cast<Scalar>(x), static_cast<Scalar>(y), static_cast<Scalar>(heading)};
-}
-
 constexpr double kHalfPi = 1.57079632679489661923;
 constexpr double kChiSquare95 = 5.991464547107979;  // -2 ln(0.05)
 
 /// @brief Known 1-4 at the corners of a 2 x 1 m rectangle (origin bottom-left) and known 5 at
 /// (1.5, 0.2) with covariance diag(0.04, 0.01); "bluenao" at (1, 0.5, pi/2) sees them all and
 /// unknown 7 at (0.5, 0.8), noise-free; "ghost" sees known 1 only (not localized).
-template <typename Scalar> comap::SharedMap<Scalar> smallMap() {
+template <typename Scalar> comap::SharedMap<Scalar> pictureMap() {
   comap::SharedMap<Scalar> map;
-  const std::vector<comap::Vector2<Scalar>> corners = {point<Scalar>(0, 0), point<Scalar>(2, 0), point<Scalar>(2, 1),
-                                                       point<Scalar>(0, 1)};
+  const std::vector<comap::Vector2<Scalar>> corners = {test::point<Scalar>(0, 0), test::point<Scalar>(2, 0), test::point<Scalar>(2, 1),
+                                                       test::point<Scalar>(0, 1)};
   for (std::size_t i = 0; i < corners.size(); ++i) REQUIRE(map.addKnownLandmark(comap::LandmarkId(i + 1), corners[i]));
   comap::Matrix2<Scalar> covariance;
   covariance << Scalar(0.04), Scalar(0), Scalar(0), Scalar(0.01);
-  REQUIRE(map.addKnownLandmark(5, point<Scalar>(1.5, 0.2), covariance));
+  REQUIRE(map.addKnownLandmark(5, test::point<Scalar>(1.5, 0.2), covariance));
   const Scalar sigma = Scalar(0.05);
-  const auto blue = pose<Scalar>(1.0, 0.5, kHalfPi);
+  const auto blue = test::pose<Scalar>(1.0, 0.5, kHalfPi);
   std::vector<comap::Observation<Scalar>> seen;
   for (std::size_t i = 0; i < corners.size(); ++i) seen.push_back(test::observePoint(blue, comap::LandmarkId(i + 1), corners[i], sigma));
-  seen.push_back(test::observePoint(blue, 5, point<Scalar>(1.5, 0.2), sigma));
-  seen.push_back(test::observePoint(blue, 7, point<Scalar>(0.5, 0.8), sigma));
+  seen.push_back(test::observePoint(blue, 5, test::point<Scalar>(1.5, 0.2), sigma));
+  seen.push_back(test::observePoint(blue, 7, test::point<Scalar>(0.5, 0.8), sigma));
   REQUIRE(map.addRobot("bluenao", seen));
   REQUIRE(map.addRobot("ghost", {test::observePoint(blue, 1, corners[0], sigma)}));
   map.solve();
@@ -114,7 +106,7 @@ TEST_CASE_TEMPLATE("confidenceEllipse reports a covariance that is not one", Sca
 }
 
 TEST_CASE_TEMPLATE("mapSvgString writes a well-formed SVG document", Scalar, float, double) {
-  const auto svg = io::mapSvgString(smallMap<Scalar>(), io::MapSvgScene<Scalar>{}, fixedOptions());
+  const auto svg = io::mapSvgString(pictureMap<Scalar>(), io::MapSvgScene<Scalar>{}, fixedOptions());
   REQUIRE(svg);
   CHECK(svg->rfind("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\"", 0) == 0);
   CHECK(test::balancedTags(*svg));
@@ -133,7 +125,7 @@ TEST_CASE_TEMPLATE("mapSvgString writes a well-formed SVG document", Scalar, flo
 }
 
 TEST_CASE_TEMPLATE("mapSvgString draws one circle per known landmark where the map frame puts it", Scalar, float, double) {
-  const auto svg = io::mapSvgString(smallMap<Scalar>(), io::MapSvgScene<Scalar>{}, fixedOptions());
+  const auto svg = io::mapSvgString(pictureMap<Scalar>(), io::MapSvgScene<Scalar>{}, fixedOptions());
   REQUIRE(svg);
   const auto known = test::ofClass(test::svgElements(*svg), "known-landmark");
   REQUIRE(known.size() == 5);
@@ -148,7 +140,7 @@ TEST_CASE_TEMPLATE("mapSvgString draws one circle per known landmark where the m
 }
 
 TEST_CASE_TEMPLATE("mapSvgString draws a 95 percent ellipse per covariance with hand-worked axes", Scalar, float, double) {
-  const auto svg = io::mapSvgString(smallMap<Scalar>(), io::MapSvgScene<Scalar>{}, fixedOptions());
+  const auto svg = io::mapSvgString(pictureMap<Scalar>(), io::MapSvgScene<Scalar>{}, fixedOptions());
   REQUIRE(svg);
   const auto ellipses = test::ofClass(test::svgElements(*svg), "covariance");
   REQUIRE(ellipses.size() == 3);  // known 5, bluenao, unknown 7; surveyed marks have none
@@ -163,8 +155,8 @@ TEST_CASE_TEMPLATE("mapSvgString draws a 95 percent ellipse per covariance with 
 
 TEST_CASE_TEMPLATE("a robot heading pi/2 points up in the picture and heading 0 to the right", Scalar, float, double) {
   io::MapSvgScene<Scalar> scene;
-  scene.true_robots.push_back({"bluenao", pose<Scalar>(1.0, 0.5, 0.0)});
-  const auto svg = io::mapSvgString(smallMap<Scalar>(), scene, fixedOptions());
+  scene.true_robots.push_back({"bluenao", test::pose<Scalar>(1.0, 0.5, 0.0)});
+  const auto svg = io::mapSvgString(pictureMap<Scalar>(), scene, fixedOptions());
   REQUIRE(svg);
   const auto elements = test::svgElements(*svg);
   const auto robots = test::ofClass(elements, "robot");
@@ -186,8 +178,8 @@ TEST_CASE_TEMPLATE("a robot heading pi/2 points up in the picture and heading 0 
 
 TEST_CASE_TEMPLATE("true unknown landmarks are joined to their estimates", Scalar, float, double) {
   io::MapSvgScene<Scalar> scene;
-  scene.true_unknown = {{7, point<Scalar>(0.5, 0.9)}, {8, point<Scalar>(1.0, 1.0)}};
-  const auto svg = io::mapSvgString(smallMap<Scalar>(), scene, fixedOptions());
+  scene.true_unknown = {{7, test::point<Scalar>(0.5, 0.9)}, {8, test::point<Scalar>(1.0, 1.0)}};
+  const auto svg = io::mapSvgString(pictureMap<Scalar>(), scene, fixedOptions());
   REQUIRE(svg);
   const auto elements = test::svgElements(*svg);
   const auto unknown = test::ofClass(elements, "unknown-landmark");
@@ -204,14 +196,14 @@ TEST_CASE_TEMPLATE("true unknown landmarks are joined to their estimates", Scala
 
 TEST_CASE_TEMPLATE("conflicting unknown landmarks are drawn apart from fused ones", Scalar, float, double) {
   comap::SharedMap<Scalar> map;
-  const std::vector<comap::Vector2<Scalar>> corners = {point<Scalar>(0, 0), point<Scalar>(2, 0), point<Scalar>(2, 1)};
+  const std::vector<comap::Vector2<Scalar>> corners = {test::point<Scalar>(0, 0), test::point<Scalar>(2, 0), test::point<Scalar>(2, 1)};
   for (std::size_t i = 0; i < corners.size(); ++i) REQUIRE(map.addKnownLandmark(comap::LandmarkId(i + 1), corners[i]));
   const Scalar sigma = Scalar(0.02);
   for (const auto& [name, where] : {std::pair<const char*, double>{"a", 0.5}, {"b", 1.8}}) {
-    const auto robot = pose<Scalar>(1.0, 0.5, kHalfPi);
+    const auto robot = test::pose<Scalar>(1.0, 0.5, kHalfPi);
     std::vector<comap::Observation<Scalar>> seen;
     for (std::size_t i = 0; i < corners.size(); ++i) seen.push_back(test::observePoint(robot, comap::LandmarkId(i + 1), corners[i], sigma));
-    seen.push_back(test::observePoint(robot, 9, point<Scalar>(where, 0.8), sigma));  // two marks with id 9
+    seen.push_back(test::observePoint(robot, 9, test::point<Scalar>(where, 0.8), sigma));  // two marks with id 9
     REQUIRE(map.addRobot(name, seen));
   }
   map.solve();
@@ -227,11 +219,11 @@ TEST_CASE_TEMPLATE("conflicting unknown landmarks are drawn apart from fused one
 }
 
 TEST_CASE_TEMPLATE("walls, area, labels and the scale bar are drawn and names escaped", Scalar, float, double) {
-  comap::SharedMap<Scalar> map = smallMap<Scalar>();
+  comap::SharedMap<Scalar> map = pictureMap<Scalar>();
   REQUIRE(map.addRobot("r<&\"2\"", {}));
   io::MapSvgScene<Scalar> scene;
-  scene.area = {point<Scalar>(0, 0), point<Scalar>(2, 0), point<Scalar>(2, 1), point<Scalar>(0, 1)};
-  scene.walls = {{point<Scalar>(0, 0), point<Scalar>(2, 0)}, {point<Scalar>(1, 0), point<Scalar>(1, 0.4)}};
+  scene.area = {test::point<Scalar>(0, 0), test::point<Scalar>(2, 0), test::point<Scalar>(2, 1), test::point<Scalar>(0, 1)};
+  scene.walls = {{test::point<Scalar>(0, 0), test::point<Scalar>(2, 0)}, {test::point<Scalar>(1, 0), test::point<Scalar>(1, 0.4)}};
   io::MapSvgOptions options = fixedOptions();
   options.title = "Map & more";
   const auto svg = io::mapSvgString(map, scene, options);
@@ -260,12 +252,12 @@ TEST_CASE_TEMPLATE("an empty map gives an empty but valid picture", Scalar, floa
 }
 
 TEST_CASE_TEMPLATE("non-finite scene values are reported and nothing is written", Scalar, float, double) {
-  const comap::SharedMap<Scalar> map = smallMap<Scalar>();
+  const comap::SharedMap<Scalar> map = pictureMap<Scalar>();
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   const Scalar inf = std::numeric_limits<Scalar>::infinity();
   io::MapSvgScene<Scalar> scene;
-  SUBCASE("wall") { scene.walls = {{point<Scalar>(0, 0), comap::Vector2<Scalar>(nan, Scalar(1))}}; }
-  SUBCASE("area") { scene.area = {point<Scalar>(0, 0), comap::Vector2<Scalar>(Scalar(1), inf), point<Scalar>(1, 1)}; }
+  SUBCASE("wall") { scene.walls = {{test::point<Scalar>(0, 0), comap::Vector2<Scalar>(nan, Scalar(1))}}; }
+  SUBCASE("area") { scene.area = {test::point<Scalar>(0, 0), comap::Vector2<Scalar>(Scalar(1), inf), test::point<Scalar>(1, 1)}; }
   SUBCASE("true robot") { scene.true_robots = {{"bluenao", comap::Pose2<Scalar>{Scalar(0), Scalar(0), nan}}}; }
   SUBCASE("true landmark") { scene.true_unknown = {{7, comap::Vector2<Scalar>(-inf, Scalar(0))}}; }
   CHECK(test::errorOf(io::mapSvgString(map, scene)) == comap::Error::kNonFiniteInput);
@@ -280,7 +272,7 @@ TEST_CASE_TEMPLATE("non-finite scene values are reported and nothing is written"
 }
 
 TEST_CASE_TEMPLATE("writeMapSvgFile writes the string whole and reports an unwritable path", Scalar, float, double) {
-  const comap::SharedMap<Scalar> map = smallMap<Scalar>();
+  const comap::SharedMap<Scalar> map = pictureMap<Scalar>();
   test::TemporaryFolder folder;
   const auto path = folder.path() / "map.svg";
   {

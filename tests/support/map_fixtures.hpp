@@ -13,6 +13,16 @@
 
 namespace comap::test {
 
+/// The point (x, y) in @p Scalar, from double literals.
+template <typename Scalar> Vector2<Scalar> point(double x, double y) {
+  return {static_cast<Scalar>(x), static_cast<Scalar>(y)};
+}
+
+/// The pose (x, y, heading) in @p Scalar, from double literals.
+template <typename Scalar> Pose2<Scalar> pose(double x, double y, double heading) {
+  return {static_cast<Scalar>(x), static_cast<Scalar>(y), static_cast<Scalar>(heading)};
+}
+
 /// @p count random points in a 10 m square, every two at least @p min_separation [m] apart.
 template <typename Scalar>
 std::vector<Vector2<Scalar>> separatedPoints(std::mt19937& rng, int count, double min_separation = 0.5) {
