@@ -13,7 +13,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -34,13 +36,21 @@ comap::JointProblem<double> makeFleet(int robots, int landmarks, unsigned seed) 
     std::vector<std::pair<double, int>> known, unknown;
     for (int j = 0; j < landmarks; ++j) {
       const double d = (points[static_cast<std::size_t>(j)] - pose.translation()).squaredNorm();
-      (j % 5 == 0 ? known : unknown).emplace_back(d, j);
+      if (j % 5 == 0) {
+        known.emplace_back(d, j);
+      } else {
+        unknown.emplace_back(d, j);
+      }
     }
-    std::partial_sort(known.begin(), known.begin() + 2, known.end());
-    std::partial_sort(unknown.begin(), unknown.begin() + 3, unknown.end());
+    const auto nearest = [](std::vector<std::pair<double, int>> candidates, std::size_t count) {
+      count = std::min(count, candidates.size());
+      const auto end = candidates.begin() + static_cast<std::ptrdiff_t>(count);
+      std::partial_sort(candidates.begin(), end, candidates.end());
+      candidates.erase(end, candidates.end());
+      return candidates;
+    };
     std::vector<comap::Observation<double>> observations;
-    for (const auto& list : {std::vector<std::pair<double, int>>(known.begin(), known.begin() + 2),
-                             std::vector<std::pair<double, int>>(unknown.begin(), unknown.begin() + 3)}) {
+    for (const auto& list : {nearest(known, 2), nearest(unknown, 3)}) {
       for (const auto& [distance, j] : list) {
         const comap::Vector2<double> seen =
             pose.inverse() * points[static_cast<std::size_t>(j)] + comap::Vector2<double>(noise(rng), noise(rng));

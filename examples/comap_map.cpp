@@ -110,7 +110,7 @@ bool parseArguments(int argc, char** argv, Arguments& arguments) {
     if (option.rfind("--", 0) == 0) {
       if (const std::size_t equals = option.find('='); equals != std::string::npos) {
         value = option.substr(equals + 1);
-        option = option.substr(0, equals);
+        option.resize(equals);
         has_value = true;
       }
     }
@@ -204,10 +204,13 @@ bool reportRobots(const comap::SharedMap<double>& map, const std::vector<RobotAr
       const std::size_t others = robot.observations.size() - known_seen.size();
       const bool joint = map.solverUsed() == comap::PoseSolver::kJoint &&
                          robot.estimate.error() == comap::Error::kTooFewLandmarks;
-      const std::string why = std::string(comap::toString(robot.estimate.error())) +
-                              (joint ? ", and the joint solve cannot reach it through the others' landmarks" : "");
-      complain(who + " not localized: " + why + " (" + seen + "); left out of the map" +
-               (others > 0 ? " with its " + std::to_string(others) + " other observation(s)" : ""));
+      std::string message = who;
+      message += " not localized: ";
+      message += comap::toString(robot.estimate.error());
+      if (joint) message += ", and the joint solve cannot reach it through the others' landmarks";
+      message.append(" (").append(seen).append("); left out of the map");
+      if (others > 0) message.append(" with its ").append(std::to_string(others)).append(" other observation(s)");
+      complain(message);
     } else if (!robot.estimate->rejected.empty()) {
       complain("note: " + who + " localized without known landmark(s) " + joinIds(robot.estimate->rejected) +
                " (inconsistent with the others: misread id?)");

@@ -153,9 +153,9 @@ TEST_CASE_TEMPLATE("refinePose and solvePoseMaximumLikelihood report each error"
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
 
   SUBCASE("kTooFewLandmarks") {
-    correspondences.resize(1);
-    CHECK(test::errorOf(comap::refinePose(correspondences, truth)) == comap::Error::kTooFewLandmarks);
-    CHECK(test::errorOf(comap::solvePoseMaximumLikelihood(correspondences)) == comap::Error::kTooFewLandmarks);
+    const std::vector<comap::Correspondence<Scalar>> one(correspondences.begin(), correspondences.begin() + 1);
+    CHECK(test::errorOf(comap::refinePose(one, truth)) == comap::Error::kTooFewLandmarks);
+    CHECK(test::errorOf(comap::solvePoseMaximumLikelihood(one)) == comap::Error::kTooFewLandmarks);
     CHECK(test::errorOf(comap::refinePose(std::vector<comap::Correspondence<Scalar>>{}, truth)) ==
           comap::Error::kTooFewLandmarks);
   }

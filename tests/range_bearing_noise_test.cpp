@@ -107,6 +107,7 @@ TEST_CASE("fitRangeBearingNoise with the median scale is 1.4826 MAD, and without
 
 TEST_CASE("rangeNoiseBins groups by true range and leaves out thin bins") {
   std::vector<RangeBearingResidual<double>> residuals;
+  residuals.reserve(45);
   for (int k = 0; k < 40; ++k) residuals.push_back({1.2, k % 2 == 0 ? 0.1 : -0.1, 0.0, k});
   for (int k = 0; k < 5; ++k) residuals.push_back({3.1, 0.0, 0.0, k});
   const auto bins = rangeNoiseBins(residuals);

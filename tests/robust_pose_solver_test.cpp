@@ -256,8 +256,8 @@ TEST_CASE_TEMPLATE("solvePoseRobust reports each error", Scalar, float, double) 
   auto correspondences = comap::test::observeRangeBearing(fiveLandmarksRobot<Scalar>(), fiveLandmarks<Scalar>(), Scalar(0.03),
                                              Scalar(0.01), nullptr);
   SUBCASE("kTooFewLandmarks") {
-    correspondences.resize(1);
-    CHECK(test::errorOf(comap::solvePoseRobust(correspondences)) == comap::Error::kTooFewLandmarks);
+    const std::vector<comap::Correspondence<Scalar>> one(correspondences.begin(), correspondences.begin() + 1);
+    CHECK(test::errorOf(comap::solvePoseRobust(one)) == comap::Error::kTooFewLandmarks);
   }
   SUBCASE("kNonFiniteInput") {
     correspondences[3].p_map.y() = std::numeric_limits<Scalar>::infinity();

@@ -290,9 +290,10 @@ TEST_CASE_TEMPLATE("solvePoseStudy reports each error", Scalar, float, double) {
   const Scalar inf = std::numeric_limits<Scalar>::infinity();
 
   SUBCASE("kTooFewLandmarks") {
-    SUBCASE("no correspondence") { correspondences.clear(); }
-    SUBCASE("one correspondence") { correspondences.resize(1); }
-    CHECK(test::errorOf(comap::solvePoseStudy(correspondences)) == comap::Error::kTooFewLandmarks);
+    const std::vector<comap::Correspondence<Scalar>> none;
+    const std::vector<comap::Correspondence<Scalar>> one(correspondences.begin(), correspondences.begin() + 1);
+    CHECK(test::errorOf(comap::solvePoseStudy(none)) == comap::Error::kTooFewLandmarks);
+    CHECK(test::errorOf(comap::solvePoseStudy(one)) == comap::Error::kTooFewLandmarks);
   }
   SUBCASE("kNonFiniteInput") {
     SUBCASE("NaN in p_robot") { correspondences[1].p_robot.x() = nan; }

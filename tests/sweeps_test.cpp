@@ -44,6 +44,7 @@ template <typename Scalar> std::vector<std::vector<comap::Observation<Scalar>>> 
 template <typename Scalar>
 std::vector<comap::LandmarkId> idsOf(const std::vector<comap::FusedObservation<Scalar>>& fused) {
   std::vector<comap::LandmarkId> ids;
+  ids.reserve(fused.size());
   for (const auto& mark : fused) ids.push_back(mark.observation.id);
   return ids;
 }
@@ -189,6 +190,7 @@ TEST_CASE_TEMPLATE("fuseSweeps divides the mean covariance by the number of swee
   for (int n = 1; n <= 6; ++n) {
     CAPTURE(n);
     std::vector<std::vector<comap::Observation<Scalar>>> sweeps;
+    sweeps.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
       sweeps.push_back({comap::Observation<Scalar>::fromPoint(
           12, comap::Vector2<Scalar>(Scalar(1), Scalar(i)), covariance)});

@@ -188,9 +188,9 @@ TEST_CASE_TEMPLATE("transformFromRowMajor reads 16 numbers line by line", Scalar
   }
   SUBCASE("the same numbers read column-major would put the translation in the last row: rejected") {
     std::vector<float> transposed(16);
-    for (int row = 0; row < 4; ++row) {
-      for (int col = 0; col < 4; ++col) {
-        transposed[static_cast<std::size_t>(4 * col + row)] = kYawQuarterTurn[static_cast<std::size_t>(4 * row + col)];
+    for (std::size_t row = 0; row < 4; ++row) {
+      for (std::size_t col = 0; col < 4; ++col) {
+        transposed[4 * col + row] = kYawQuarterTurn[4 * row + col];
       }
     }
     CHECK(comap::test::errorOf(comap::transformFromRowMajor<Scalar>(transposed)) == comap::Error::kInvalidTransform);
@@ -222,9 +222,9 @@ TEST_CASE_TEMPLATE("transformFromRowMajor accepts float-level noise and re-ortho
     const comap::Isometry3<Scalar> truth = toTransform(randomPosition6D<Scalar>(rng));
     std::vector<double> values = rowMajor<double>(truth.matrix());
     // Perturb the rotation by up to 1e-4 per entry: |R^T R - I| stays below 1e-3.
-    for (int row = 0; row < 3; ++row) {
-      for (int col = 0; col < 3; ++col) {
-        values[static_cast<std::size_t>(4 * row + col)] += comap::test::uniform<double>(rng, -1e-4, 1e-4);
+    for (std::size_t row = 0; row < 3; ++row) {
+      for (std::size_t col = 0; col < 3; ++col) {
+        values[4 * row + col] += comap::test::uniform<double>(rng, -1e-4, 1e-4);
       }
     }
     const auto t = comap::transformFromRowMajor<Scalar>(values);

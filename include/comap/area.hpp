@@ -55,7 +55,7 @@ namespace detail {
 /// (b - a) x (c - a), computed in double: > 0 when c is left of the line from a to b.
 template <typename Scalar>
 double orientation(const Vector2<Scalar>& a, const Vector2<Scalar>& b, const Vector2<Scalar>& c) {
-  const Eigen::Vector2d origin = a.template cast<double>();
+  const Eigen::Vector2d origin(double(a.x()), double(a.y()));
   const Eigen::Vector2d ab = b.template cast<double>() - origin;
   const Eigen::Vector2d ac = c.template cast<double>() - origin;
   return ab.x() * ac.y() - ab.y() * ac.x();
@@ -298,7 +298,7 @@ template <typename Scalar> class Area {
     if (llt.info() != Eigen::Success) return Error::kInvalidCovariance;
     Whitened whitened;
     whitened.factor = llt.matrixL();
-    const Eigen::Vector2d mean = m.template cast<double>();
+    const Eigen::Vector2d mean(double(m.x()), double(m.y()));
     for (const auto& vertex : vertices_) {
       whitened.vertices.push_back(
           whitened.factor.template triangularView<Eigen::Lower>().solve(vertex.template cast<double>() - mean));

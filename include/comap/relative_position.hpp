@@ -39,8 +39,8 @@ template <typename Scalar> std::string studyPhrase(const RelativePosition<Scalar
   char text[160];
   const double dx = static_cast<double>(relative.map_offset.x());
   const double dy = static_cast<double>(relative.map_offset.y());
-  std::snprintf(text, sizeof(text), "%.2f metres on my %s, and %.2f metres on my %s", std::abs(dx),
-                dx >= 0.0 ? "right" : "left", std::abs(dy), dy >= 0.0 ? "front" : "back");
+  std::snprintf(text, sizeof(text), "%.2f metres on my %s, and %.2f metres on my %s", std::fabs(dx),
+                dx >= 0.0 ? "right" : "left", std::fabs(dy), dy >= 0.0 ? "front" : "back");
   return text;
 }
 
@@ -50,7 +50,7 @@ template <typename Scalar> std::string describeRelativePosition(const RelativePo
   const double ahead = static_cast<double>(relative.p_robot.x());
   const double left = static_cast<double>(relative.p_robot.y());
   std::snprintf(text, sizeof(text), "%.2f m %s and %.2f m to my %s (%.2f m away, bearing %.1f deg)",
-                std::abs(ahead), ahead >= 0.0 ? "ahead" : "behind", std::abs(left), left >= 0.0 ? "left" : "right",
+                std::fabs(ahead), ahead >= 0.0 ? "ahead" : "behind", std::fabs(left), left >= 0.0 ? "left" : "right",
                 static_cast<double>(relative.distance), static_cast<double>(relative.bearing) * 180.0 / pi<double>);
   return text;
 }

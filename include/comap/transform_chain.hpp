@@ -42,8 +42,8 @@ Result<Isometry3<Scalar>> transformFromRowMajor(const Container& values) {
   static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
   if (values.size() != std::size_t(16)) return Error::kInvalidTransform;
   Matrix4<Scalar> m;
-  for (int row = 0; row < 4; ++row) {
-    for (int col = 0; col < 4; ++col) {
+  for (Eigen::Index row = 0; row < 4; ++row) {
+    for (Eigen::Index col = 0; col < 4; ++col) {
       m(row, col) = static_cast<Scalar>(values[static_cast<std::size_t>(4 * row + col)]);
     }
   }

@@ -233,8 +233,11 @@ TEST_CASE_TEMPLATE("simulateSweeps detects exactly the marks sightMark calls vis
   const std::vector<comap::Segment2<Scalar>> walls = {wallFrom<Scalar>(1.2, 0.0, 1.2, 0.8),
                                                       wallFrom<Scalar>(2.5, -3, 2.5, 3)};
   std::vector<comap::sim::SimulatedMark<Scalar>> marks;
+  marks.reserve(40);
   for (int i = 0; i < 40; ++i) {
-    marks.push_back(markAt<Scalar>(i + 1, 0.3 + 0.11 * (i % 8) * 2.2 / 1.54, -1.0 + 0.25 * (i / 8) * 2.0));
+    const int column = i % 8;
+    const int row = i / 8;
+    marks.push_back(markAt<Scalar>(i + 1, 0.3 + 0.11 * column * 2.2 / 1.54, -1.0 + 0.25 * row * 2.0));
   }
   marks.push_back(markAt<Scalar>(99, 2.5, 0.5));  // on the far wall, facing the robot
   const auto visible = comap::sim::visibleMarks(T_map_robot, marks, walls, options);

@@ -102,7 +102,7 @@ TEST_CASE_TEMPLATE("planLayout grids the area and leaves out walls and blind spo
   const auto at = [&](Scalar x, Scalar y) {
     const int column = static_cast<int>(x / options.cell_size);
     const int row = static_cast<int>(y / options.cell_size);
-    return grid->values[static_cast<std::size_t>(row * grid->columns + column)];
+    return grid->values[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid->columns) + static_cast<std::size_t>(column)];
   };
   CHECK(std::isnan(at(Scalar(0.05), Scalar(1.25))));  // within 0.15 m of the left wall
   CHECK(std::isnan(at(Scalar(1.15), Scalar(0.55))));  // on the dividing wall

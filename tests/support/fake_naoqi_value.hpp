@@ -9,6 +9,7 @@
 #include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -70,7 +71,7 @@ inline FakeValue markInfo(const FakeValue& shape, int id) { return {shape, FakeV
 
 /// A 2.x value with the given marks, the real robot's time and camera poses.
 inline FakeValue landmarkValue(std::vector<FakeValue> marks, FakeValue robot_pose = realRobotPose()) {
-  return {FakeValue{1507108853, 407227}, FakeValue::list(std::move(marks)), realTorsoPose(), robot_pose,
+  return {FakeValue{1507108853, 407227}, FakeValue::list(std::move(marks)), realTorsoPose(), std::move(robot_pose),
           "CameraTop"};
 }
 

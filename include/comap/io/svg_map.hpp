@@ -112,7 +112,7 @@ inline constexpr double kBottomRoom = 70.0;     ///< below the plot: x tick labe
 inline constexpr double kLegendGap = 22.0;
 
 /// @brief The layout of a plot of @p content (grown by the margin) beside a legend of the given size.
-inline PlotLayout layoutPlot(MapBounds content, double margin_m, double pixels_per_metre, double plot_size_px,
+inline PlotLayout layoutPlot(const MapBounds& content, double margin_m, double pixels_per_metre, double plot_size_px,
                              bool has_title, double legend_width, double legend_height) {
   COMAP_ASSERT(finite(margin_m) && finite(pixels_per_metre) && pixels_per_metre >= 0.0);
   COMAP_ASSERT(finite(plot_size_px) && plot_size_px > 0.0);

@@ -126,6 +126,7 @@ Result<std::vector<MappingErrors>> runExperiment(const Scenario<Scalar>& scenari
     if (options.progress) options.progress(trial + 1, options.trials);
   }
   std::vector<MappingErrors> errors;
+  errors.reserve(sums.size());
   for (const auto& sum : sums) errors.push_back(sum.mean(options.trials));
   return errors;
 }
