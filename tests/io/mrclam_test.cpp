@@ -6,8 +6,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <istream>
+#include <memory>
 #include <random>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -15,11 +19,9 @@ namespace fs = std::filesystem;
 
 /// A scratch dataset folder: two landmarks, five robots with one line per file; removed at the end.
 struct ScratchDataset {
-  fs::path folder;
+  fs::path folder = fs::temp_directory_path() / ("comap_mrclam_" + std::to_string(std::random_device{}()));
 
   ScratchDataset() {
-    std::random_device random;
-    folder = fs::temp_directory_path() / ("comap_mrclam_" + std::to_string(random()));
     fs::create_directories(folder);
     write("Barcodes.dat", "# Barcode Data Fomat:\n# Subject #    Barcode #\n  1 \t   5\n  2 \t  14\n  3 \t  41\n  4 \t  32\n"
                           "  5 \t  23\n  6 \t  72\n  7 \t  27\n");
@@ -127,6 +129,39 @@ TEST_CASE("readMrclamDataset names the file line and column of each problem") {
     CHECK((error.error == comap::Error::kInvalidId));
     CHECK(error.column == 16);
   }
+}
+
+TEST_CASE("readMrclamDataset reads files handed over as streams as it reads them from a folder") {
+  const ScratchDataset scratch;
+  std::vector<std::string> opened;
+  const auto fromStreams = comap::io::readMrclamDataset("memory", [&](const std::string& name) -> std::unique_ptr<std::istream> {
+    opened.push_back(name);
+    std::ifstream file(scratch.folder / name, std::ios::binary);
+    std::ostringstream text;
+    text << file.rdbuf();
+    return std::make_unique<std::istringstream>(text.str());
+  });
+  const auto fromFolder = comap::io::readMrclamDataset(scratch.folder.string());
+  REQUIRE(fromStreams);
+  REQUIRE(fromFolder);
+  CHECK(opened.size() == 17);
+  CHECK(fromStreams->folder == "memory");
+  CHECK(fromStreams->barcode_of_subject == fromFolder->barcode_of_subject);
+  REQUIRE(fromStreams->robots.size() == fromFolder->robots.size());
+  for (std::size_t k = 0; k < fromFolder->robots.size(); ++k) {
+    CHECK(fromStreams->robots[k].measurements.size() == fromFolder->robots[k].measurements.size());
+    CHECK(fromStreams->robots[k].groundtruth[0].x == fromFolder->robots[k].groundtruth[0].x);
+  }
+  const auto missing = comap::io::readMrclamDataset("memory", [&](const std::string& name) -> std::unique_ptr<std::istream> {
+    if (name == "Robot3_Odometry.dat") return nullptr;
+    std::ifstream file(scratch.folder / name, std::ios::binary);
+    std::ostringstream text;
+    text << file.rdbuf();
+    return std::make_unique<std::istringstream>(text.str());
+  });
+  REQUIRE_FALSE(missing);
+  CHECK(comap::test::errorOf(missing) == comap::Error::kIoError);
+  CHECK(missing.error().file == (fs::path("memory") / "Robot3_Odometry.dat").string());
 }
 
 TEST_CASE("the two splits are complementary and A knows the subjects divisible by 3") {

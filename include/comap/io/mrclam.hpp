@@ -11,8 +11,10 @@
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <istream>
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -103,12 +105,13 @@ Result<void, ParseError> readDatRows(std::istream& in, const std::string& file, 
   return {};
 }
 
-template <typename ParseRow>
-Result<void, ParseError> readDatFile(const std::string& path, std::size_t count, const std::string& what,
-                                     ParseRow&& parse_row) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return ParseError{Error::kIoError, path, 0, 0, "cannot open file for reading"};
-  return readDatRows(in, path, count, what, std::forward<ParseRow>(parse_row));
+/// readDatRows() of the stream @p open gives for @p name; kIoError when there is none or it fails.
+template <typename Open, typename ParseRow>
+Result<void, ParseError> readDatFile(const Open& open, const std::string& name, const std::string& file, std::size_t count,
+                                     const std::string& what, ParseRow&& parse_row) {
+  const std::unique_ptr<std::istream> in = open(name);
+  if (!in || !*in) return ParseError{Error::kIoError, file, 0, 0, "cannot open file for reading"};
+  return readDatRows(*in, file, count, what, std::forward<ParseRow>(parse_row));
 }
 
 inline Result<int, ParseError> parseSmallInteger(const CsvRow& row, std::size_t index, const std::string& name) {
@@ -146,27 +149,31 @@ template <typename Stream> Result<void, ParseError> readMrclamBarcodes(Stream& i
   });
 }
 
-/// @brief Reads the dataset in @p folder: Barcodes.dat, Landmark_Groundtruth.dat and, for k = 1
-/// to 5, RobotK_Groundtruth.dat, RobotK_Measurement.dat and RobotK_Odometry.dat. Assumes only the
-/// format: whitespace-separated numbers and `#` lines; each robot's records are sorted by time.
+/// Opens the dataset file called @p name (e.g. `Barcodes.dat`): a stream, or nullptr when it cannot.
+using MrclamFileOpener = std::function<std::unique_ptr<std::istream>(const std::string& name)>;
+
+/// @brief Reads a dataset from the streams @p open gives for Barcodes.dat, Landmark_Groundtruth.dat
+/// and, for k = 1 to 5, RobotK_Groundtruth.dat, RobotK_Measurement.dat and RobotK_Odometry.dat;
+/// errors name each file as @p folder / its name. Assumes only the format: whitespace-separated
+/// numbers and `#` lines. Each robot's records are stably sorted by time.
 /// @return the dataset, or the first ParseError: kIoError (a file missing or unreadable),
 /// kMalformedInput (field count, not a number), kNonFiniteInput,
 /// kInvalidId (a negative subject or barcode), kDuplicateId (a subject or barcode listed twice, a
 /// landmark surveyed twice)
-inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& folder) {
+inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& folder, const MrclamFileOpener& open) {
   MrclamDataset dataset;
   dataset.folder = folder;
   const auto path = [&](const std::string& name) { return (std::filesystem::path(folder) / name).string(); };
   {
     const std::string file = path("Barcodes.dat");
-    std::ifstream in(file, std::ios::binary);
-    if (!in) return ParseError{Error::kIoError, file, 0, 0, "cannot open file for reading"};
-    if (auto read = readMrclamBarcodes(in, file, dataset); !read) return read.error();
+    const std::unique_ptr<std::istream> in = open("Barcodes.dat");
+    if (!in || !*in) return ParseError{Error::kIoError, file, 0, 0, "cannot open file for reading"};
+    if (auto read = readMrclamBarcodes(*in, file, dataset); !read) return read.error();
   }
   std::map<int, int> line_of_landmark;
   auto landmarks = detail::readDatFile(
-      path("Landmark_Groundtruth.dat"), 5, "a landmark line (subject, x, y, sigma x, sigma y)",
-      [&](const CsvRow& row) -> Result<void, ParseError> {
+      open, "Landmark_Groundtruth.dat", path("Landmark_Groundtruth.dat"), 5,
+      "a landmark line (subject, x, y, sigma x, sigma y)", [&](const CsvRow& row) -> Result<void, ParseError> {
         MrclamLandmark landmark;
         const auto subject = detail::parseSmallInteger(row, 0, "subject");
         if (!subject) return subject.error();
@@ -191,48 +198,49 @@ inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& fo
     MrclamRobot robot;
     robot.subject = k;
     const std::string prefix = "Robot" + std::to_string(k) + "_";
-    auto groundtruth = detail::readDatFile(path(prefix + "Groundtruth.dat"), 4, "a groundtruth line (time, x, y, heading)",
-                                           [&](const CsvRow& row) -> Result<void, ParseError> {
-                                             const auto time = parseNumberField<double>(row, 0, "time");
-                                             if (!time) return time.error();
-                                             MrclamPose pose{*time};
-                                             double* values[3] = {&pose.x, &pose.y, &pose.heading};
-                                             const char* names[3] = {"x", "y", "heading"};
-                                             for (std::size_t i = 0; i < 3; ++i) {
-                                               const auto value = parseNumberField<double>(row, i + 1, names[i]);
-                                               if (!value) return value.error();
-                                               *values[i] = *value;
-                                             }
-                                             robot.groundtruth.push_back(pose);
-                                             return {};
-                                           });
+    const auto read = [&](const std::string& suffix, std::size_t count, const std::string& what, auto&& parse_row) {
+      return detail::readDatFile(open, prefix + suffix, path(prefix + suffix), count, what, parse_row);
+    };
+    auto groundtruth = read("Groundtruth.dat", 4, "a groundtruth line (time, x, y, heading)",
+                            [&](const CsvRow& row) -> Result<void, ParseError> {
+                              const auto time = parseNumberField<double>(row, 0, "time");
+                              if (!time) return time.error();
+                              MrclamPose pose{*time};
+                              double* values[3] = {&pose.x, &pose.y, &pose.heading};
+                              const char* names[3] = {"x", "y", "heading"};
+                              for (std::size_t i = 0; i < 3; ++i) {
+                                const auto value = parseNumberField<double>(row, i + 1, names[i]);
+                                if (!value) return value.error();
+                                *values[i] = *value;
+                              }
+                              robot.groundtruth.push_back(pose);
+                              return {};
+                            });
     if (!groundtruth) return groundtruth.error();
-    auto measurements = detail::readDatFile(
-        path(prefix + "Measurement.dat"), 4, "a measurement line (time, barcode, range, bearing)",
-        [&](const CsvRow& row) -> Result<void, ParseError> {
-          const auto time = parseNumberField<double>(row, 0, "time");
-          if (!time) return time.error();
-          const auto barcode = detail::parseSmallInteger(row, 1, "barcode");
-          if (!barcode) return barcode.error();
-          const auto range = parseNumberField<double>(row, 2, "range");
-          if (!range) return range.error();
-          const auto bearing = parseNumberField<double>(row, 3, "bearing");
-          if (!bearing) return bearing.error();
-          robot.measurements.push_back({*time, *barcode, *range, *bearing});
-          return {};
-        });
+    auto measurements = read("Measurement.dat", 4, "a measurement line (time, barcode, range, bearing)",
+                             [&](const CsvRow& row) -> Result<void, ParseError> {
+                               const auto time = parseNumberField<double>(row, 0, "time");
+                               if (!time) return time.error();
+                               const auto barcode = detail::parseSmallInteger(row, 1, "barcode");
+                               if (!barcode) return barcode.error();
+                               const auto range = parseNumberField<double>(row, 2, "range");
+                               if (!range) return range.error();
+                               const auto bearing = parseNumberField<double>(row, 3, "bearing");
+                               if (!bearing) return bearing.error();
+                               robot.measurements.push_back({*time, *barcode, *range, *bearing});
+                               return {};
+                             });
     if (!measurements) return measurements.error();
-    auto odometry = detail::readDatFile(path(prefix + "Odometry.dat"), 3, "an odometry line (time, v, w)",
-                                        [&](const CsvRow& row) -> Result<void, ParseError> {
-                                          const auto time = parseNumberField<double>(row, 0, "time");
-                                          if (!time) return time.error();
-                                                                          const auto v = parseNumberField<double>(row, 1, "forward velocity");
-                                          if (!v) return v.error();
-                                          const auto w = parseNumberField<double>(row, 2, "angular velocity");
-                                          if (!w) return w.error();
-                                          robot.odometry.push_back({*time, *v, *w});
-                                          return {};
-                                        });
+    auto odometry = read("Odometry.dat", 3, "an odometry line (time, v, w)", [&](const CsvRow& row) -> Result<void, ParseError> {
+      const auto time = parseNumberField<double>(row, 0, "time");
+      if (!time) return time.error();
+      const auto v = parseNumberField<double>(row, 1, "forward velocity");
+      if (!v) return v.error();
+      const auto w = parseNumberField<double>(row, 2, "angular velocity");
+      if (!w) return w.error();
+      robot.odometry.push_back({*time, *v, *w});
+      return {};
+    });
     if (!odometry) return odometry.error();
     // The files are in time order as published; nothing here relies on it, and a stable sort
     // keeps the marks of one camera frame (one timestamp) in file order.
@@ -243,6 +251,13 @@ inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& fo
     dataset.robots.push_back(std::move(robot));
   }
   return dataset;
+}
+
+/// @brief readMrclamDataset() of the files in the folder @p folder.
+inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& folder) {
+  return readMrclamDataset(folder, [&](const std::string& name) -> std::unique_ptr<std::istream> {
+    return std::make_unique<std::ifstream>(std::filesystem::path(folder) / name, std::ios::binary);
+  });
 }
 
 /// Which landmarks an evaluation treats as known (partial knowledge): split A treats the subjects divisible
