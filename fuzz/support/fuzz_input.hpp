@@ -115,6 +115,15 @@ template <typename Derived> bool isCovariance(const Eigen::MatrixBase<Derived>& 
   return eigen.info() == Eigen::Success && eigen.eigenvalues().minCoeff() >= -tolerance;
 }
 
+/// True when @p a and @p b have one size and same(a[k], b[k]) holds for every k.
+template <typename Records, typename Same> bool allSame(const Records& a, const Records& b, const Same& same) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (!same(a[k], b[k])) return false;
+  }
+  return true;
+}
+
 /// True when @p heading is finite and wrapped to (-pi, pi] (a rounding's worth of slack).
 template <typename Scalar> bool isWrappedHeading(Scalar heading) {
   const Scalar slack = Scalar(8) * std::numeric_limits<Scalar>::epsilon();

@@ -19,18 +19,14 @@ namespace test = comap::test;
 
 namespace {
 
-template <typename Scalar> comap::Vector2<Scalar> point(double x, double y) {
-  return {static_cast<Scalar>(x), static_cast<Scalar>(y)};
-}
-
 /// @brief Known landmarks 1-4 at the corners of a 1.5 x 1.2 m rectangle; "bluenao" at
 /// (0.75, 0.6, 1.57) sees 1, 2, 3 and unknown 7 at (0.25, 1.0); "ghost" sees landmark 4 only
 /// (not localized); `red,nao "2"` at (1.2, 0.3, -2.5) sees 2, 3, 4, unknown 7 and unknown 5 at
 /// (1.0, 0.9). All observations noise-free.
 template <typename Scalar> comap::SharedMap<Scalar> smallMap() {
   comap::SharedMap<Scalar> map;
-  const std::vector<comap::Vector2<Scalar>> corners = {point<Scalar>(0, 0), point<Scalar>(1.5, 0),
-                                                       point<Scalar>(1.5, 1.2), point<Scalar>(0, 1.2)};
+  const std::vector<comap::Vector2<Scalar>> corners = {test::point<Scalar>(0, 0), test::point<Scalar>(1.5, 0),
+                                                       test::point<Scalar>(1.5, 1.2), test::point<Scalar>(0, 1.2)};
   for (std::size_t i = 0; i < corners.size(); ++i) REQUIRE(map.addKnownLandmark(comap::LandmarkId(i + 1), corners[i]));
   const Scalar sigma = Scalar(0.05);
   const comap::Pose2<Scalar> blue{Scalar(0.75), Scalar(0.6), Scalar(1.57)};
@@ -38,13 +34,13 @@ template <typename Scalar> comap::SharedMap<Scalar> smallMap() {
   REQUIRE(map.addRobot("bluenao", {test::observePoint(blue, 1, corners[0], sigma),
                                    test::observePoint(blue, 2, corners[1], sigma),
                                    test::observePoint(blue, 3, corners[2], sigma),
-                                   test::observePoint(blue, 7, point<Scalar>(0.25, 1.0), sigma)}));
+                                   test::observePoint(blue, 7, test::point<Scalar>(0.25, 1.0), sigma)}));
   REQUIRE(map.addRobot("ghost", {test::observePoint(blue, 4, corners[3], sigma)}));
   REQUIRE(map.addRobot("red,nao \"2\"", {test::observePoint(red, 2, corners[1], sigma),
                                           test::observePoint(red, 3, corners[2], sigma),
                                           test::observePoint(red, 4, corners[3], sigma),
-                                          test::observePoint(red, 7, point<Scalar>(0.25, 1.0), sigma),
-                                          test::observePoint(red, 5, point<Scalar>(1.0, 0.9), sigma)}));
+                                          test::observePoint(red, 7, test::point<Scalar>(0.25, 1.0), sigma),
+                                          test::observePoint(red, 5, test::point<Scalar>(1.0, 0.9), sigma)}));
   map.solve();
   return map;
 }
@@ -87,16 +83,16 @@ TEST_CASE_TEMPLATE("mapCsvString writes a small noise-free map byte for byte", S
 
 TEST_CASE_TEMPLATE("mapCsvString never writes a negative zero", Scalar, float, double) {
   comap::SharedMap<Scalar> map;
-  REQUIRE(map.addKnownLandmark(5, point<Scalar>(-0.0001, -0.0)));
+  REQUIRE(map.addKnownLandmark(5, test::point<Scalar>(-0.0001, -0.0)));
   CHECK(comap::io::mapCsvString(map) == "Type,ID,X,Y,Orientation\nKnownLandmark,5,0.000,0.000,-\n");
 }
 
 TEST_CASE_TEMPLATE("mapCsvString honours the precision option and leaves out unlocalized robots", Scalar, float,
                    double) {
   comap::SharedMap<Scalar> map;
-  REQUIRE(map.addKnownLandmark(12, point<Scalar>(1.25, -0.5)));
-  REQUIRE(map.addKnownLandmark(3, point<Scalar>(-2, 0.125)));
-  REQUIRE(map.addRobot("lonely", {comap::Observation<Scalar>::fromPoint(12, point<Scalar>(1, 0), Scalar(0.05))}));
+  REQUIRE(map.addKnownLandmark(12, test::point<Scalar>(1.25, -0.5)));
+  REQUIRE(map.addKnownLandmark(3, test::point<Scalar>(-2, 0.125)));
+  REQUIRE(map.addRobot("lonely", {comap::Observation<Scalar>::fromPoint(12, test::point<Scalar>(1, 0), Scalar(0.05))}));
   map.solve();
   comap::io::MapCsvOptions options;
   options.precision = 4;
@@ -112,12 +108,12 @@ TEST_CASE_TEMPLATE("with_std adds the standard deviations of a hand-worked map",
   // Unknown mark 9 at (0, 1): covariance s^2 I + J cov_pose J^T, J = [I | (-1, 0)], = s^2 diag(2, 1.5),
   // stds 0.1414 and 0.1225.
   comap::SharedMap<Scalar> map;
-  REQUIRE(map.addKnownLandmark(1, point<Scalar>(1, 0)));
-  REQUIRE(map.addKnownLandmark(2, point<Scalar>(-1, 0)));
+  REQUIRE(map.addKnownLandmark(1, test::point<Scalar>(1, 0)));
+  REQUIRE(map.addKnownLandmark(2, test::point<Scalar>(-1, 0)));
   const Scalar sigma = Scalar(0.1);
-  REQUIRE(map.addRobot("solo", {comap::Observation<Scalar>::fromPoint(1, point<Scalar>(1, 0), sigma),
-                                comap::Observation<Scalar>::fromPoint(2, point<Scalar>(-1, 0), sigma),
-                                comap::Observation<Scalar>::fromPoint(9, point<Scalar>(0, 1), sigma)}));
+  REQUIRE(map.addRobot("solo", {comap::Observation<Scalar>::fromPoint(1, test::point<Scalar>(1, 0), sigma),
+                                comap::Observation<Scalar>::fromPoint(2, test::point<Scalar>(-1, 0), sigma),
+                                comap::Observation<Scalar>::fromPoint(9, test::point<Scalar>(0, 1), sigma)}));
   REQUIRE(map.addRobot("blind", {}));
   map.solve();
   comap::io::MapCsvOptions options;
@@ -169,5 +165,135 @@ TEST_CASE_TEMPLATE("writeMapCsvFile writes the file whole and leaves no temporar
       CHECK_FALSE(std::filesystem::exists(temporary));
     }
   }
+}
+
+template <typename Scalar> comap::Result<comap::io::MapCsv<Scalar>, comap::io::ParseError> readMapText(const std::string& text) {
+  std::istringstream in(text);
+  return comap::io::readMapCsv<Scalar>(in, "map.csv");
+}
+
+TEST_CASE_TEMPLATE("readMapCsv reads the small map as written, sigmas absent", Scalar, float, double) {
+  const auto map = readMapText<Scalar>(kSmallMapCsv);
+  REQUIRE(map);
+  REQUIRE(map->robots.size() == 2);
+  CHECK(map->robots[0].name == "bluenao");
+  CHECK(map->robots[1].name == "red,nao \"2\"");
+  CHECK(map->robots[1].T_map_robot.x == Scalar(1.2));
+  CHECK(map->robots[1].T_map_robot.y == Scalar(0.3));
+  CHECK(map->robots[1].T_map_robot.heading == Scalar(-2.5));
+  CHECK_FALSE(map->robots[0].sigma);
+  REQUIRE(map->known_landmarks.size() == 4);
+  CHECK(map->known_landmarks[2].id == 3);
+  CHECK(map->known_landmarks[2].p_map == test::point<Scalar>(1.5, 1.2));
+  REQUIRE(map->unknown_landmarks.size() == 2);
+  CHECK(map->unknown_landmarks[0].id == 5);
+  CHECK(map->unknown_landmarks[1].p_map == test::point<Scalar>(0.25, 1.0));
+  CHECK_FALSE(map->unknown_landmarks[1].sigma);
+}
+
+TEST_CASE_TEMPLATE("a map written with the shortest exact numbers reads back as the same rows", Scalar, float, double) {
+  const comap::SharedMap<Scalar> map = smallMap<Scalar>();
+  const comap::io::MapCsv<Scalar> rows = comap::io::mapCsvOf(map);
+  for (const bool with_std : {false, true}) {
+    CAPTURE(with_std);
+    comap::io::MapCsvOptions options;
+    options.precision = -1;
+    options.with_std = with_std;
+    const auto read = readMapText<Scalar>(comap::io::mapCsvString(map, options));
+    REQUIRE(read);
+    REQUIRE(read->robots.size() == rows.robots.size());
+    for (std::size_t k = 0; k < rows.robots.size(); ++k) {
+      CHECK(read->robots[k].name == rows.robots[k].name);
+      CHECK(read->robots[k].T_map_robot.x == rows.robots[k].T_map_robot.x);
+      CHECK(read->robots[k].T_map_robot.y == rows.robots[k].T_map_robot.y);
+      CHECK(read->robots[k].T_map_robot.heading == rows.robots[k].T_map_robot.heading);
+      CHECK(read->robots[k].sigma.has_value() == with_std);
+      if (with_std) CHECK(*read->robots[k].sigma == *rows.robots[k].sigma);
+    }
+    REQUIRE(read->known_landmarks.size() == rows.known_landmarks.size());
+    REQUIRE(read->unknown_landmarks.size() == rows.unknown_landmarks.size());
+    for (std::size_t k = 0; k < rows.unknown_landmarks.size(); ++k) {
+      CHECK(read->unknown_landmarks[k].id == rows.unknown_landmarks[k].id);
+      CHECK(read->unknown_landmarks[k].p_map == rows.unknown_landmarks[k].p_map);
+      if (with_std) CHECK(*read->unknown_landmarks[k].sigma == *rows.unknown_landmarks[k].sigma);
+    }
+    // Written again from what was read, the text is the same.
+    std::ostringstream again;
+    comap::io::writeMapCsv(*read, again, options);
+    CHECK(again.str() == comap::io::mapCsvString(map, options));
+  }
+}
+
+TEST_CASE_TEMPLATE("readMapCsv takes the columns in any order and any case and wraps headings", Scalar, float, double) {
+  const auto map = readMapText<Scalar>(
+      "sigmaorientation,Id,TYPE,y,x,orientation,SigmaY,sigmax\n"
+      "0.03,alpha,Robot,2,1,4.0,0.02,0.01\n"
+      "-,9,UnknownLandmark,0.5,-0.5,-,0.2,0.1\n"
+      "-,10,KnownLandmark,0,0,-,-,-\n");
+  REQUIRE(map);
+  REQUIRE(map->robots.size() == 1);
+  CHECK(map->robots[0].T_map_robot.x == Scalar(1));
+  CHECK(map->robots[0].T_map_robot.heading == doctest::Approx(4.0 - 2.0 * comap::pi<double>).epsilon(1e-6));
+  CHECK(*map->robots[0].sigma == comap::Vector3<Scalar>(Scalar(0.01), Scalar(0.02), Scalar(0.03)));
+  CHECK(*map->unknown_landmarks[0].sigma == test::point<Scalar>(0.1, 0.2));
+  CHECK(map->unknown_landmarks[0].p_map == test::point<Scalar>(-0.5, 0.5));
+  CHECK_FALSE(map->known_landmarks[0].sigma);
+}
+
+TEST_CASE_TEMPLATE("readMapCsv names the file, line and column of each error", Scalar, float, double) {
+  struct Case {
+    const char* text;
+    comap::Error error;
+    int line;
+    int column;
+  };
+  const char* header = "Type,ID,X,Y,Orientation\n";
+  const std::vector<Case> cases = {
+      {"", comap::Error::kEmptyInput, 0, 0},
+      {"Type,ID,X,Y\n", comap::Error::kMalformedInput, 1, 1},
+      {"Type,ID,X,Y,Orientation,SigmaX\n", comap::Error::kMalformedInput, 1, 1},
+      {"Type,ID,X,Y,Orientation,Colour\n", comap::Error::kMalformedInput, 1, 25},
+      {"Robot,a,1,2\n", comap::Error::kMalformedInput, 2, 1},
+      {"Beacon,4,1,2,-\n", comap::Error::kMalformedInput, 2, 1},
+      {"Robot,a,1,nan,0\n", comap::Error::kNonFiniteInput, 2, 11},
+      {"Robot,a,1,2,north\n", comap::Error::kMalformedInput, 2, 13},
+      {"Robot,,1,2,0\n", comap::Error::kEmptyInput, 2, 7},
+      {"Robot,a,1,2,0\nRobot,a,3,4,0\n", comap::Error::kDuplicateId, 3, 7},
+      {"KnownLandmark,0,1,2,-\n", comap::Error::kInvalidId, 2, 15},
+      {"KnownLandmark,4,1,2,-\nUnknownLandmark,4,1,2,-\n", comap::Error::kDuplicateId, 3, 17},
+      {"UnknownLandmark,4,1,2,0.5\n", comap::Error::kMalformedInput, 2, 23},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.text);
+    const std::string text = std::string(c.text).rfind("Type", 0) == 0 || c.text[0] == '\0' ? c.text : header + std::string(c.text);
+    const auto map = readMapText<Scalar>(text);
+    REQUIRE_FALSE(map);
+    CHECK(test::errorOf(map) == c.error);
+    CHECK(map.error().file == "map.csv");
+    CHECK(map.error().line == c.line);
+    CHECK(map.error().column == c.column);
+  }
+  const char* with_std = "Type,ID,X,Y,Orientation,SigmaX,SigmaY,SigmaOrientation\n";
+  const auto negative = readMapText<Scalar>(std::string(with_std) + "Robot,a,1,2,0,0.1,-0.1,0.1\n");
+  REQUIRE_FALSE(negative);
+  CHECK(test::errorOf(negative) == comap::Error::kInvalidCovariance);
+  CHECK(negative.error().column == 19);
+  const auto orientation = readMapText<Scalar>(std::string(with_std) + "KnownLandmark,3,1,2,-,0.1,0.1,0.1\n");
+  REQUIRE_FALSE(orientation);
+  CHECK(test::errorOf(orientation) == comap::Error::kMalformedInput);
+  CHECK(orientation.error().column == 31);
+}
+
+TEST_CASE_TEMPLATE("readMapCsvFile reads what writeMapCsvFile wrote and names a missing file", Scalar, float, double) {
+  const test::TemporaryFolder folder;
+  const std::string path = (folder.path() / "map.csv").string();
+  REQUIRE(comap::io::writeMapCsvFile(smallMap<Scalar>(), path));
+  const auto map = comap::io::readMapCsvFile<Scalar>(path);
+  REQUIRE(map);
+  CHECK(map->robots.size() == 2);
+  const auto missing = comap::io::readMapCsvFile<Scalar>((folder.path() / "none.csv").string());
+  REQUIRE_FALSE(missing);
+  CHECK(test::errorOf(missing) == comap::Error::kIoError);
+  CHECK(missing.error().file == (folder.path() / "none.csv").string());
 }
 }
