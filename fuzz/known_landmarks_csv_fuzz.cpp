@@ -1,6 +1,7 @@
 // readKnownLandmarksCsv from raw bytes: it fails with a located message, or what it read,
 // written back with the shortest exact numbers, reads again as the same landmarks.
 #include "support/fuzz_input.hpp"
+#include "support/parse_checks.hpp"
 
 #include <comap/io/known_landmarks_csv.hpp>
 
@@ -12,11 +13,7 @@ template <typename Scalar> void checkOne(const std::string& text) {
   std::istringstream in(text);
   const auto parsed = comap::io::readKnownLandmarksCsv<Scalar>(in, "fuzz.csv");
   if (!parsed) {
-    const auto& error = parsed.error();
-    COMAP_FUZZ_CHECK(error.file == "fuzz.csv");
-    COMAP_FUZZ_CHECK(!error.message.empty());
-    COMAP_FUZZ_CHECK(error.line >= 1 || error.error == comap::Error::kEmptyInput);
-    COMAP_FUZZ_CHECK(error.column >= 0);
+    comap::fuzz::checkLocated(parsed.error(), "fuzz.csv");
     return;
   }
   std::ostringstream out;

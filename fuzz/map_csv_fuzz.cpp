@@ -1,6 +1,7 @@
 // readMapCsv from raw bytes: it fails with a located message, or what it read, written back with
 // the shortest exact numbers (sigma columns kept), reads again as the same rows.
 #include "support/fuzz_input.hpp"
+#include "support/parse_checks.hpp"
 
 #include <comap/io/map_csv.hpp>
 
@@ -16,11 +17,7 @@ template <typename Scalar> void checkOne(const std::string& text) {
   std::istringstream in(text);
   const auto parsed = comap::io::readMapCsv<Scalar>(in, "fuzz.csv");
   if (!parsed) {
-    const auto& error = parsed.error();
-    COMAP_FUZZ_CHECK(error.file == "fuzz.csv");
-    COMAP_FUZZ_CHECK(!error.message.empty());
-    COMAP_FUZZ_CHECK(error.line >= 1 || error.error == comap::Error::kEmptyInput);
-    COMAP_FUZZ_CHECK(error.column >= 0);
+    comap::fuzz::checkLocated(parsed.error(), "fuzz.csv");
     return;
   }
   bool with_std = false;

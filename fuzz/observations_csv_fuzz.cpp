@@ -2,6 +2,7 @@
 // an id > 0 seen once, a finite position and a positive definite covariance; x, y files written
 // back (shortest exact numbers, sigmas from the covariance) read again as the same observations.
 #include "support/fuzz_input.hpp"
+#include "support/parse_checks.hpp"
 
 #include <comap/io/observations_csv.hpp>
 
@@ -14,11 +15,7 @@ template <typename Scalar> void checkOne(const std::string& text) {
   std::istringstream in(text);
   const auto parsed = comap::io::readObservationsCsv<Scalar>(in, "fuzz.csv");
   if (!parsed) {
-    const auto& error = parsed.error();
-    COMAP_FUZZ_CHECK(error.file == "fuzz.csv");
-    COMAP_FUZZ_CHECK(!error.message.empty());
-    COMAP_FUZZ_CHECK(error.line >= 1 || error.error == comap::Error::kEmptyInput);
-    COMAP_FUZZ_CHECK(error.column >= 0);
+    comap::fuzz::checkLocated(parsed.error(), "fuzz.csv");
     return;
   }
   std::set<comap::LandmarkId> ids;

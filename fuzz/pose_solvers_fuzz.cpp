@@ -20,7 +20,7 @@ void checkEstimate(const char* solver, const comap::Result<comap::PoseEstimate<S
                  double(estimate->T_map_robot.x), double(estimate->T_map_robot.y), double(estimate->T_map_robot.heading));
     const comap::Matrix3<Scalar> c = estimate->cov_pose;
     std::fprintf(stderr, "  asymmetry %g, min eigenvalue %g\n", double((c - c.transpose()).cwiseAbs().maxCoeff()),
-                 double(Eigen::SelfAdjointEigenSolver<comap::Matrix3<Scalar>>((c + c.transpose()) / 2).eigenvalues().minCoeff()));
+                 double(Eigen::SelfAdjointEigenSolver<comap::Matrix3<Scalar>>((c * Scalar(0.5) + c.transpose() * Scalar(0.5)).eval()).eigenvalues().minCoeff()));
     for (int r = 0; r < 3; ++r) {
       std::fprintf(stderr, "  %g %g %g\n", double(estimate->cov_pose(r, 0)), double(estimate->cov_pose(r, 1)),
                    double(estimate->cov_pose(r, 2)));

@@ -1,6 +1,7 @@
 // readScenarioCsv from raw bytes: it fails with a located message, or writeScenarioCsv writes
 // what it read and reading that again gives the same walls, marks, robots and area.
 #include "support/fuzz_input.hpp"
+#include "support/parse_checks.hpp"
 
 #include <comap/io/scenario_csv.hpp>
 
@@ -21,11 +22,7 @@ template <typename Scalar> void checkOne(const std::string& text) {
   std::istringstream in(text);
   const auto parsed = comap::io::readScenarioCsv<Scalar>(in, "fuzz.csv");
   if (!parsed) {
-    const auto& error = parsed.error();
-    COMAP_FUZZ_CHECK(error.file == "fuzz.csv");
-    COMAP_FUZZ_CHECK(!error.message.empty());
-    COMAP_FUZZ_CHECK(error.line >= 1 || error.error == comap::Error::kEmptyInput);
-    COMAP_FUZZ_CHECK(error.column >= 0);
+    comap::fuzz::checkLocated(parsed.error(), "fuzz.csv");
     return;
   }
   for (const auto& robot : parsed->robots) {

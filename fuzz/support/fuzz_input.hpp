@@ -110,7 +110,7 @@ template <typename Derived> bool isCovariance(const Eigen::MatrixBase<Derived>& 
   const Scalar tolerance = Scalar(64) * std::numeric_limits<Scalar>::epsilon() * scale;
   if (!((m - m.transpose()).cwiseAbs().maxCoeff() <= tolerance)) return false;
   using Matrix = Eigen::Matrix<Scalar, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime>;
-  const Matrix symmetric = (m + m.transpose()) / Scalar(2);
+  const Matrix symmetric = m * Scalar(0.5) + m.transpose() * Scalar(0.5);  // no overflow near the largest float
   const Eigen::SelfAdjointEigenSolver<Matrix> eigen(symmetric, Eigen::EigenvaluesOnly);
   return eigen.info() == Eigen::Success && eigen.eigenvalues().minCoeff() >= -tolerance;
 }

@@ -257,6 +257,19 @@ TEST_CASE("parseLandmarkDetected refuses numbers a float cannot hold instead of 
   CHECK(camera.error().message == "LandmarkDetected[3][1]: 1e+40 does not fit the scalar type");
 }
 
+TEST_CASE("fuzz finding: a sizeX of 2.2e-308 became 0 in float and passed the (0, pi) check made in double") {
+  for (const double size : {2.2250738585072014e-308, 1e-50, 3.14159265}) {
+    CAPTURE(size);
+    const auto value = landmarkValue({markInfo({1, -0.0563, 0.1054, size, 0.1262, 6}, 64)});
+    const auto as_float = comap::naoqi::parseLandmarkDetected<float>(value);
+    CHECK(comap::test::errorOf(as_float) == Error::kAngleOutOfRange);
+    // In double each is inside (0, pi): the detection is kept, the size as given.
+    const auto as_double = comap::naoqi::parseLandmarkDetected<double>(value);
+    REQUIRE(as_double);
+    CHECK(as_double->marks[0].size_x == size);
+  }
+}
+
 TEST_CASE("parseLandmarkDetected uses the given key in its messages") {
   const auto image = comap::naoqi::parseLandmarkDetected<double>(FakeValue("x"), "Robot1/LandmarkDetected");
   REQUIRE_FALSE(image);

@@ -171,7 +171,8 @@ Result<MarkDetection<Scalar>, ValueError> parseMarkInfo(const Value& value, cons
   }
   const char* size_names[2] = {"sizeX", "sizeY"};
   for (std::size_t i = 3; i <= 4; ++i) {
-    if (!(s[i] > 0.0 && s[i] < pi<double>)) {
+    // Checked also as stored: in float a tiny double rounds to 0 and one just below pi to pi.
+    if (!(s[i] > 0.0 && s[i] < pi<double>) || !(Scalar(s[i]) > Scalar(0) && Scalar(s[i]) < pi<Scalar>)) {
       return ValueError{Error::kAngleOutOfRange, indexed(shape_path, i) + ": " + size_names[i - 3] +
                                                      " must lie in (0, pi), got " + formatNumber(s[i])};
     }
