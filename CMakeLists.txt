@@ -16,6 +16,7 @@ option(COMAP_BUILD_TESTS "Build the doctest suite" ${PROJECT_IS_TOP_LEVEL})
 option(COMAP_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
 option(COMAP_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 option(COMAP_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+option(COMAP_UNITY_TESTS "Compile the heaviest test files in three unity groups (for Debug builds)" ON)
 option(COMAP_WITH_NAOQI "Build examples/naoqi against the NAOqi SDK (libqi); fails if not found" OFF)
 option(COMAP_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
 set(COMAP_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH

@@ -19,7 +19,8 @@ add_executable(comap_tests main.cpp ${comap_test_sources} ${comap_header_units})
 
 # The test files that instantiate the shared map, the simulator or the solvers compile in three
 # unity groups, so each group instantiates those templates (Eigen's sparse Cholesky among them)
-# once instead of once per file: this roughly halves the Debug and sanitizer builds on 2 cores.
+# once instead of once per file: 941 s of Debug compiling become 340 s. Not for optimized builds:
+# GCC 12 at -O2 -g with the sanitizers spent over 10 minutes and 9 GB on the smallest group.
 function(comap_unity_group name)
   list(TRANSFORM ARGN PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
   set_source_files_properties(${ARGN} PROPERTIES UNITY_GROUP "${name}")
@@ -30,7 +31,9 @@ comap_unity_group(simulation sim/experiment_test.cpp sim/pipeline_test.cpp accur
                   io/mrclam_evaluation_test.cpp study_pose_solver_test.cpp)
 comap_unity_group(solvers error_catalogue_test.cpp joint_solver_test.cpp crlb_test.cpp ml_pose_solver_test.cpp robust_pose_solver_test.cpp
                   pose_estimate_test.cpp pose_solver_test.cpp)
-set_target_properties(comap_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+if(COMAP_UNITY_TESTS)
+  set_target_properties(comap_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+endif()
 target_include_directories(comap_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(comap_tests PRIVATE comap::comap comap_warnings doctest::doctest)
 target_compile_definitions(comap_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")
