@@ -24,7 +24,6 @@
 #include <functional>
 #include <limits>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -32,6 +31,8 @@
 namespace test = comap::test;
 
 namespace {
+
+constexpr const char* kNameCharacters = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
 
 std::string readText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -50,9 +51,12 @@ std::vector<std::string> enumeratorsInSource() {
   REQUIRE(end != std::string::npos);
   const std::string body = source.substr(begin, end - begin);
   std::vector<std::string> names;
-  const std::regex enumerator(R"(\n\s*(k[A-Za-z0-9]+)\s*,)");
-  for (auto it = std::sregex_iterator(body.begin(), body.end(), enumerator); it != std::sregex_iterator(); ++it) {
-    names.push_back((*it)[1]);
+  std::istringstream lines(body);
+  for (std::string line; std::getline(lines, line);) {
+    const std::size_t start = line.find_first_not_of(' ');
+    if (start == std::string::npos || line[start] != 'k') continue;
+    const std::size_t end_of_name = line.find_first_not_of(kNameCharacters, start);
+    if (end_of_name != std::string::npos && line[end_of_name] == ',') names.push_back(line.substr(start, end_of_name - start));
   }
   return names;
 }
@@ -65,9 +69,11 @@ std::vector<std::string> catalogueRows() {
   const std::size_t end = readme.find("\n## ", begin + 1);
   const std::string section = readme.substr(begin, end - begin);
   std::vector<std::string> names;
-  const std::regex row(R"(\n\| `(k[A-Za-z0-9]+)` \|)");
-  for (auto it = std::sregex_iterator(section.begin(), section.end(), row); it != std::sregex_iterator(); ++it) {
-    names.push_back((*it)[1]);
+  std::istringstream lines(section);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("| `k", 0) != 0) continue;
+    const std::size_t end_of_name = line.find_first_not_of(kNameCharacters, 3);
+    if (end_of_name != std::string::npos && line.compare(end_of_name, 3, "` |") == 0) names.push_back(line.substr(3, end_of_name - 3));
   }
   return names;
 }
