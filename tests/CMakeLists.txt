@@ -4,23 +4,27 @@ include(doctest)
 file(GLOB_RECURSE comap_test_sources CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
 
-# Each public header compiles on its own: one generated translation unit per header.
-file(GLOB_RECURSE comap_public_headers CONFIGURE_DEPENDS
-  RELATIVE "${PROJECT_SOURCE_DIR}/include" "${PROJECT_SOURCE_DIR}/include/comap/*.hpp")
+# Each public header compiles on its own: one generated translation unit per header. A compile
+# check only, so the sanitizer build leaves it to the dev build (COMAP_TEST_HEADER_UNITS off).
 set(comap_header_units "")
-foreach(header IN LISTS comap_public_headers)
-  string(MAKE_C_IDENTIFIER "${header}" unit_name)
-  set(unit "${CMAKE_CURRENT_BINARY_DIR}/header_units/${unit_name}.cpp")
-  file(CONFIGURE OUTPUT "${unit}" CONTENT "#include <${header}>\n")
-  list(APPEND comap_header_units "${unit}")
-endforeach()
+if(COMAP_TEST_HEADER_UNITS)
+  file(GLOB_RECURSE comap_public_headers CONFIGURE_DEPENDS
+    RELATIVE "${PROJECT_SOURCE_DIR}/include" "${PROJECT_SOURCE_DIR}/include/comap/*.hpp")
+  foreach(header IN LISTS comap_public_headers)
+    string(MAKE_C_IDENTIFIER "${header}" unit_name)
+    set(unit "${CMAKE_CURRENT_BINARY_DIR}/header_units/${unit_name}.cpp")
+    file(CONFIGURE OUTPUT "${unit}" CONTENT "#include <${header}>\n")
+    list(APPEND comap_header_units "${unit}")
+  endforeach()
+endif()
 
 add_executable(comap_tests main.cpp ${comap_test_sources} ${comap_header_units})
 
 # The test files that instantiate the shared map, the simulator or the solvers compile in three
 # unity groups, so each group instantiates those templates (Eigen's sparse Cholesky among them)
-# once instead of once per file: 941 s of Debug compiling become 340 s. Not for optimized builds:
-# GCC 12 at -O2 -g with the sanitizers spent over 10 minutes and 9 GB on the smallest group.
+# once instead of once per file: 941 s of Debug compiling become 340 s. Both the dev and the asan
+# builds are unoptimized (-O0): with the sanitizers at -O2 -g, GCC 12 spent over 10 minutes and
+# 6 GB on shared_map_test.cpp alone, and far longer on a group.
 function(comap_unity_group name)
   list(TRANSFORM ARGN PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
   set_source_files_properties(${ARGN} PROPERTIES UNITY_GROUP "${name}")
