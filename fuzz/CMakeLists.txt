@@ -5,6 +5,9 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "COMAP_BUILD_FUZZERS needs clang's libFuzzer: configure with the fuzz preset")
 endif()
 set(COMAP_FUZZ_SECONDS 30 CACHE STRING "How long ctest runs each fuzz target [s]")
+# A fixed seed makes the bounded runs in CI repeatable: a change that fails them fails them again
+# on replay, and a pass does not hinge on luck. Long campaigns run the targets by hand, seeds free.
+set(COMAP_FUZZ_SEED 1 CACHE STRING "libFuzzer's -seed for the ctest runs (0: a new one each run)")
 
 file(GLOB comap_fuzz_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp")
 foreach(source IN LISTS comap_fuzz_sources)
@@ -19,7 +22,7 @@ foreach(source IN LISTS comap_fuzz_sources)
   set(scratch "${CMAKE_CURRENT_BINARY_DIR}/corpus/${name}")
   file(MAKE_DIRECTORY "${scratch}" "${CMAKE_CURRENT_BINARY_DIR}/findings")
   add_test(NAME fuzz_${name}
-           COMMAND fuzz_${name} -max_total_time=${COMAP_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+           COMMAND fuzz_${name} -max_total_time=${COMAP_FUZZ_SECONDS} -seed=${COMAP_FUZZ_SEED} -timeout=10 -rss_limit_mb=2048
                    -print_final_stats=1 "-artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/findings/${name}-"
                    "${scratch}" "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}")
   math(EXPR test_timeout "${COMAP_FUZZ_SECONDS} + 120")

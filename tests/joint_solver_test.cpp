@@ -286,3 +286,57 @@ TEST_CASE("solveJoint says what is wrong with its input") {
 }
 
 }  // TEST_SUITE
+
+namespace {
+
+/// Finite, with every eigenvalue positive.
+template <typename Matrix> bool positiveDefinite(const Matrix& m) {
+  if (!m.allFinite()) return false;
+  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(m, Eigen::EigenvaluesOnly);
+  return eigen.info() == Eigen::Success && eigen.eigenvalues().minCoeff() > 0;
+}
+
+}  // namespace
+
+// Found by fuzz/shared_map_fuzz.cpp: robot r1's observation of the unknown landmark 5 has the
+// covariance [4.2e80 0.625; 0.625 0.0025], legal but with a condition number near 1e83. The
+// joint information matrix then mixes 1e-81 with 400, and its sparse LDLT gave landmark 5 the
+// marginal "covariance" diag(-1.2e13, -1.8e19). A marginal that is not positive definite now
+// marks its variable as not determined (a landmark) or kDegenerateGeometry (a robot).
+TEST_CASE_TEMPLATE("fuzz finding: an observation covariance of condition 1e83 gave a landmark a negative marginal variance", Scalar,
+                   float, double) {
+  using Observation = comap::Observation<Scalar>;
+  const comap::Matrix2<Scalar> sigma5cm = comap::Matrix2<Scalar>::Identity() * Scalar(0.0025000004097819328);
+  const double huge = sizeof(Scalar) >= 8 ? 4.1870419468279588e+80 : 1e30;  // float: as ill-conditioned as it can be
+  comap::Matrix2<Scalar> ill;
+  ill << Scalar(huge), Scalar(0.625), Scalar(0.625), Scalar(0.0025000004097819328);
+  comap::JointProblem<Scalar> problem;
+  REQUIRE(problem.known.add(1, Vector2<Scalar>(Scalar(0), Scalar(0))));
+  REQUIRE(problem.known.add(2, Vector2<Scalar>(Scalar(0), Scalar(1.499999794177711))));
+  REQUIRE(problem.known.add(4, Vector2<Scalar>(Scalar(1.2000000011175871), Scalar(0))));
+  problem.observations.push_back(
+      {Observation{1, {Scalar(0.74952196795493364), Scalar(-0.60059705283492804)}, sigma5cm},
+       Observation{2, {Scalar(-0.75047755613923073), Scalar(-0.59940256644040346)}, sigma5cm},
+       Observation{3, {Scalar(-0.74952196795493364), Scalar(0.60059705283492804)}, sigma5cm},
+       Observation{7, {Scalar(0.50031837075948715), Scalar(0.39960171096026897)}, sigma5cm},
+       Observation{5, {Scalar(-0.27322292327880859), Scalar(0.30019898433238268)}, ill}});
+  comap::Matrix2<Scalar> sigma7 = sigma5cm;
+  sigma7(1, 1) = Scalar(0.0025011925026774406);
+  problem.observations.push_back({Observation{1, {Scalar(-0.04330719355493784), Scalar(-0.5367722874507308)}, sigma5cm},
+                                  Observation{7, {Scalar(0.83814924117177725), Scalar(-0.0024179555475711823)}, sigma7},
+                                  Observation{5, {Scalar(0.52097544074058533), Scalar(0.68453238811343908)}, sigma5cm}});
+  const auto solution = comap::solveJoint(problem, comap::JointOptions<Scalar>{});
+  if (!solution) {
+    CHECK(test::errorOf(solution) == comap::Error::kNoConvergence);
+    return;
+  }
+  for (const auto& robot : solution->robots) {
+    if (!robot.pose) continue;
+    CHECK(positiveDefinite(robot.covariance));
+  }
+  for (const auto& landmark : solution->landmarks) {
+    if (!landmark.determined) continue;
+    CHECK(landmark.p_map.allFinite());
+    CHECK(positiveDefinite(landmark.covariance));
+  }
+}

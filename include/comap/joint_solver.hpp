@@ -15,6 +15,7 @@
 #include <comap/types.hpp>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
@@ -72,7 +73,9 @@ template <typename Scalar> struct JointOptions {
 
 /// A robot after solveJoint(): its pose with the marginal covariance, or why it has none.
 template <typename Scalar> struct JointRobot {
-  Result<Pose2<Scalar>> pose = Error::kRobotNotLocalized;  ///< kRobotNotLocalized: unreachable
+  /// kRobotNotLocalized: unreachable; kDegenerateGeometry: its marginal covariance, asked for,
+  /// came out not positive definite (an ill-conditioned information matrix)
+  Result<Pose2<Scalar>> pose = Error::kRobotNotLocalized;
   Matrix3<Scalar> covariance = Matrix3<Scalar>::Zero();     ///< marginal; zero when not computed
   int component = -1;  ///< connected component of the factor graph (-1: unreachable)
   Scalar cost = Scalar(0);  ///< robust cost of this robot's observations and sightings at the solution
@@ -82,7 +85,9 @@ template <typename Scalar> struct JointRobot {
 /// An unknown landmark after solveJoint().
 template <typename Scalar> struct JointLandmark {
   LandmarkId id = 0;
-  bool determined = false;  ///< false: seen by no reachable robot; p_map is then meaningless
+  /// false: seen by no reachable robot, or its marginal covariance, asked for, came out not
+  /// positive definite (an ill-conditioned information matrix); p_map is then meaningless
+  bool determined = false;
   Vector2<Scalar> p_map = Vector2<Scalar>::Zero();
   Matrix2<Scalar> covariance = Matrix2<Scalar>::Zero();  ///< marginal; zero when not computed
   int component = -1;
@@ -104,6 +109,15 @@ template <typename Scalar> struct JointSolution {
 };
 
 namespace detail {
+
+/// True when @p block is finite with every eigenvalue positive, as every diagonal block of the
+/// inverse of a positive definite matrix is; false where rounding broke that (H^-1 of an
+/// ill-conditioned H, e.g. from an observation covariance of condition 1e83).
+template <typename Matrix> bool isPositiveDefinite(const Matrix& block) {
+  if (!block.allFinite()) return false;
+  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(block, Eigen::EigenvaluesOnly);
+  return eigen.info() == Eigen::Success && eigen.eigenvalues().minCoeff() > 0;
+}
 
 /// One observation factor: robot `robot` saw, at l (covariance cov), either the fixed point g
 /// (cov_g) or, when landmark >= 0, the landmark variable of that index, or, when target >= 0,
@@ -160,7 +174,9 @@ template <typename Scalar> MappedLandmark<Scalar> fuseMapped(const std::vector<M
 /// localized (solvePoseRobust), the unknown landmarks they see placed, localized robots' positions
 /// offered to those who see them, a robot sighted by a localized one placed there and turned
 /// towards a point it sees, until nothing changes; what stays unreachable is reported
-/// (kRobotNotLocalized, `determined` false), never given a made-up value. Unreachable means that
+/// (kRobotNotLocalized, `determined` false), never given a made-up value, and so is a marginal
+/// covariance that comes out not positive definite (kDegenerateGeometry, `determined` false:
+/// an ill-conditioned problem, such as an observation covariance of condition 1e83). Unreachable means that
 /// this growth does not reach it: a fleet in which no robot sees 2 known landmarks stays
 /// unlocalized even where the whole problem would determine it. The rotated map covariance of a
 /// known landmark is held fixed within each step (its heading dependence is not differentiated).
@@ -488,7 +504,13 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     const int o = robot_offset[r];
     robot.pose = Pose2<Scalar>{x(o), x(o + 1), x(o + 2)};
     robot.component = componentOf(static_cast<int>(r));
-    if (robot_wanted[r]) robot.covariance = marginal(o, 3);
+    if (!robot_wanted[r]) continue;
+    const auto covariance = marginal(o, 3);
+    if (detail::isPositiveDefinite(covariance)) {
+      robot.covariance = covariance;
+    } else {
+      robot.pose = Error::kDegenerateGeometry;
+    }
   }
   for (std::size_t j = 0; j < solution.landmarks.size(); ++j) {
     auto& landmark = solution.landmarks[j];
@@ -496,7 +518,13 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     landmark.determined = true;
     landmark.p_map = x.template segment<2>(landmark_offset[j]);
     landmark.component = componentOf(static_cast<int>(robot_count + j));
-    if (landmark_wanted[j]) landmark.covariance = marginal(landmark_offset[j], 2);
+    if (!landmark_wanted[j]) continue;
+    const auto covariance = marginal(landmark_offset[j], 2);
+    if (detail::isPositiveDefinite(covariance)) {
+      landmark.covariance = covariance;
+    } else {
+      landmark.determined = false;
+    }
   }
   solution.components = static_cast<int>(component_of_root.size());
   return solution;
