@@ -73,6 +73,7 @@ template <typename Scalar> comap::SharedMap<Scalar> studyExperiment1() {
   const auto observe = [&](const comap::Pose2<Scalar>& pose,
                            const std::vector<std::pair<comap::LandmarkId, comap::Vector2<Scalar>>>& unknown) {
     std::vector<comap::Observation<Scalar>> seen;
+    seen.reserve(known.size() + unknown.size());
     for (const auto& [id, p] : known) seen.push_back(test::observePoint(pose, id, p, sigma));
     for (const auto& [id, p] : unknown) seen.push_back(test::observePoint(pose, id, p, sigma));
     return seen;

@@ -67,8 +67,8 @@ TEST_CASE_TEMPLATE("predictPoseCovariance with RangeBearingModel inverts poseInf
     std::vector<comap::Correspondence<double>> correspondences;
     std::vector<Eigen::Vector2d> landmarks_d;
     for (const auto& p : landmarks) {
-      const Eigen::Vector2d p_map = p.template cast<double>();
-      landmarks_d.push_back(p_map);
+      landmarks_d.push_back(p.template cast<double>());
+      const Eigen::Vector2d& p_map = landmarks_d.back();
       const Eigen::Vector2d p_robot = T.inverse() * p_map;
       const auto observation = comap::Observation<double>::fromRangeBearing(
           1, p_robot.norm(), std::atan2(p_robot.y(), p_robot.x()), double(model.sigma_range), double(model.sigma_bearing));
@@ -97,6 +97,7 @@ TEST_CASE_TEMPLATE("predictPoseCovariance with isotropic noise equals the closed
     const comap::Pose2<double> T = truth.template cast<double>();
     Eigen::Vector2d l_bar = Eigen::Vector2d::Zero();
     std::vector<Eigen::Vector2d> l;
+    l.reserve(landmarks.size());
     for (const auto& p : landmarks) l.push_back(T.inverse() * p.template cast<double>());
     for (const auto& p : l) l_bar += p / double(count);
     double spread = 0;
@@ -210,6 +211,7 @@ TEST_CASE_TEMPLATE("predictPoseCovariance with NaomarkModel inverts poseInformat
       correspondences.push_back(c);
     }
     std::vector<comap::Correspondence<double>> as_double;
+    as_double.reserve(correspondences.size());
     for (const auto& c : correspondences) {
       as_double.push_back({0, c.p_robot.template cast<double>(), c.cov_robot.template cast<double>(),
                            c.p_map.template cast<double>(), Eigen::Matrix2d::Zero()});

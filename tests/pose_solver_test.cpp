@@ -33,6 +33,7 @@ const std::vector<double>& specialHeadings() {
 template <typename Scalar> std::vector<comap::Correspondence<double>> toDouble(
     const std::vector<comap::Correspondence<Scalar>>& correspondences) {
   std::vector<comap::Correspondence<double>> result;
+  result.reserve(correspondences.size());
   for (const auto& c : correspondences) {
     result.push_back({c.id, c.p_robot.template cast<double>(), c.cov_robot.template cast<double>(),
                       c.p_map.template cast<double>(), c.cov_map.template cast<double>()});
@@ -90,6 +91,7 @@ double costAt(const std::vector<comap::Correspondence<double>>& correspondences,
 /// Brute force: the best of @p steps headings evenly spaced over [-pi, pi).
 OracleResult bruteForceHeading(const std::vector<comap::Correspondence<double>>& correspondences, int steps) {
   std::vector<double> headings;
+  headings.reserve(static_cast<std::size_t>(steps));
   for (int k = 0; k < steps; ++k) headings.push_back(-kPi + 2.0 * kPi * k / steps);
   const auto costs = costsAt(correspondences, headings);
   OracleResult best{0.0, std::numeric_limits<double>::infinity()};
@@ -192,7 +194,7 @@ TEST_CASE_TEMPLATE("solvePose2 keeps its digits at UTM-size map coordinates", Sc
       const Eigen::Vector2d p_map = truth.translation() + test::randomPoint<double>(rng, 10.0) +
                                     Eigen::Vector2d(5.0, 0.0);
       comap::Correspondence<Scalar> c;
-      c.id = comap::LandmarkId(i + 1);
+      c.id = comap::LandmarkId(i) + 1;
       c.p_map = p_map.cast<Scalar>();  // float: rounded to 0.5 m spacing in y, 1/16 m in x
       c.p_robot = (truth.inverse() * p_map).cast<Scalar>();
       c.cov_robot = Scalar(0.05 * 0.05) * comap::Matrix2<Scalar>::Identity();

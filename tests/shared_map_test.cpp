@@ -58,6 +58,7 @@ template <typename Scalar>
 std::vector<comap::Observation<Scalar>> observeCorners(const comap::Pose2<Scalar>& T_map_robot,
                                                        const std::vector<comap::LandmarkId>& ids, Scalar sigma) {
   std::vector<comap::Observation<Scalar>> observations;
+  observations.reserve(ids.size());
   for (const comap::LandmarkId id : ids) {
     observations.push_back(test::observePoint(T_map_robot, id, squareCorner<Scalar>(id), sigma));
   }
