@@ -6,18 +6,23 @@
 #include <atomic>
 
 #if defined(__GLIBC__)
-#include <malloc.h>
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdlib>
+#include <cstddef>
 
+// Declared here rather than through <malloc.h> and <cstdlib>: those headers declare malloc and the
+// others with reserved parameter names (__size, __ptr) that the definitions below cannot share.
+// The __libc_ names are glibc's, reserved because they belong to the implementation.
 extern "C" {
+std::size_t malloc_usable_size(void* pointer) noexcept;
+// NOLINTBEGIN(bugprone-reserved-identifier)
 void* __libc_malloc(std::size_t size) noexcept;
 void* __libc_calloc(std::size_t count, std::size_t size) noexcept;
 void* __libc_realloc(void* pointer, std::size_t size) noexcept;
 void* __libc_memalign(std::size_t alignment, std::size_t size) noexcept;
 void __libc_free(void* pointer) noexcept;
+// NOLINTEND(bugprone-reserved-identifier)
 }
 
 namespace {
