@@ -175,6 +175,59 @@ TEST_CASE_TEMPLATE("SharedMap fuses a landmark seen by two robots by information
   CHECK(test::near(fused->covariance, expected_covariance, Scalar(1e-6)));
 }
 
+TEST_CASE_TEMPLATE("fuzz finding: an observation covariance of 1.4e188 overflowed the fusion determinant to NaN", Scalar,
+                   float, double) {
+  // fuzz_shared_map: robot r3 saw mark 7 with covariance diag(1.4e188, 3.8); in the map frame the
+  // placement's entries were all ~1e188, and the plain 2x2 inverse in the fusion computed
+  // 1e188 * 1e188 - 1e188 * 1e188 = inf - inf. Here gamma (heading -0.9) sees mark 100 with the
+  // robot-frame covariance diag(sqrt(max) * 10, 3.8), whose map-frame determinant overflows: it
+  // carries no resolvable information, so the fused mark is alpha's placement, (1.1, 1.45) with
+  // diag(0.01, 0.04).
+  comap::SharedMap<Scalar> map;
+  addSquare(map);
+  const comap::Pose2<Scalar> alpha = alphaPose<Scalar>();
+  const comap::Pose2<Scalar> gamma{Scalar(1.5), Scalar(0.5), Scalar(-0.9)};
+  const Scalar precise = Scalar(1e-4);
+  comap::Matrix2<Scalar> alpha_covariance;
+  alpha_covariance << Scalar(0.04), Scalar(0), Scalar(0), Scalar(0.01);
+  comap::Matrix2<Scalar> gamma_covariance;
+  gamma_covariance << std::sqrt(std::numeric_limits<Scalar>::max()) * Scalar(10), Scalar(0), Scalar(0), Scalar(3.8);
+  std::vector<comap::Observation<Scalar>> alpha_seen = observeCorners(alpha, {1, 2, 3}, precise);
+  alpha_seen.push_back(comap::Observation<Scalar>::fromPoint(
+      100, alpha.inverse() * comap::Vector2<Scalar>(Scalar(1.1), Scalar(1.45)), alpha_covariance));
+  std::vector<comap::Observation<Scalar>> gamma_seen = observeCorners(gamma, {2, 3, 4}, precise);
+  gamma_seen.push_back(comap::Observation<Scalar>::fromPoint(
+      100, gamma.inverse() * comap::Vector2<Scalar>(Scalar(0.95), Scalar(1.6)), gamma_covariance));
+  REQUIRE(map.addRobot("alpha", alpha_seen));
+  REQUIRE(map.addRobot("gamma", gamma_seen));
+  // Each robot's placement in the map: gamma's carries no resolvable information, so the fusion
+  // gives alpha's, (1.1, 1.45) with diag(0.01, 0.04). The joint solver weighs gamma's observation
+  // in gamma's own frame, where diag(1 / huge, 1 / 3.8) is exact, and so keeps the 1 / 3.8 m^-2
+  // along gamma's y axis that the map-frame placement lost to rounding.
+  const comap::Vector2<Scalar> p_alpha(Scalar(1.1), Scalar(1.45));
+  const comap::Vector2<Scalar> p_gamma(Scalar(0.95), Scalar(1.6));
+  comap::Matrix2<Scalar> alpha_information;
+  alpha_information << Scalar(100), Scalar(0), Scalar(0), Scalar(25);
+  const comap::Matrix2<Scalar> gamma_axes = gamma.rotation();
+  const comap::Matrix2<Scalar> gamma_information =
+      gamma_axes * comap::Vector2<Scalar>(Scalar(0), Scalar(1) / Scalar(3.8)).asDiagonal() * gamma_axes.transpose();
+  const comap::Matrix2<Scalar> joint_covariance = (alpha_information + gamma_information).inverse();
+  const comap::Vector2<Scalar> joint_p = joint_covariance * (alpha_information * p_alpha + gamma_information * p_gamma);
+  for (const auto solver : {comap::PoseSolver::kAuto, comap::PoseSolver::kRobust, comap::PoseSolver::kClosedForm,
+                            comap::PoseSolver::kStudyPairwise, comap::PoseSolver::kJoint}) {
+    CAPTURE(std::string(comap::toString(solver)));
+    comap::SharedMapOptions<Scalar> options;
+    options.solver = solver;
+    map.solve(options);
+    const auto* fused = findUnknown(map, 100);
+    REQUIRE(fused != nullptr);
+    CHECK(fused->placements.size() == 2);
+    const bool joint = map.solverUsed() == comap::PoseSolver::kJoint;
+    CHECK(test::near(fused->p_map, joint ? joint_p : p_alpha, Scalar(1e-4)));
+    CHECK(test::near(fused->covariance, joint ? joint_covariance : alpha_information.inverse().eval(), Scalar(1e-4)));
+  }
+}
+
 TEST_CASE_TEMPLATE("SharedMap::addKnownLandmark reports each error", Scalar, float, double) {
   comap::SharedMap<Scalar> map;
   REQUIRE(map.addKnownLandmark(1, comap::Vector2<Scalar>(Scalar(0), Scalar(0))));
@@ -365,7 +418,7 @@ TEST_CASE_TEMPLATE("a majority of agreeing placements is fused and the odd one l
   auto map = mapOfLandmark9<Scalar>(5, {3}, Scalar(0.01));
   const Scalar tol = Scalar(sizeof(Scalar) >= 8 ? 1e-6 : 1e-3);
   for (const auto solver : {comap::PoseSolver::kMaximumLikelihood, comap::PoseSolver::kJoint}) {
-    CAPTURE(comap::toString(solver));
+    CAPTURE(std::string(comap::toString(solver)));
     comap::SharedMapOptions<Scalar> options;
     options.solver = solver;
     map.solve(options);

@@ -7,6 +7,7 @@
 #include <comap/area.hpp>
 #include <comap/correspondence.hpp>
 #include <comap/crlb.hpp>
+#include <comap/fusion.hpp>
 #include <comap/geometry.hpp>
 #include <comap/known_landmarks.hpp>
 #include <comap/ml_pose_solver.hpp>

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <comap/correspondence.hpp>
+#include <comap/fusion.hpp>
 #include <comap/known_landmarks.hpp>
 #include <comap/observation.hpp>
 #include <comap/pose2.hpp>
@@ -146,24 +147,6 @@ struct DisjointSets {
   void unite(int a, int b) { parent[static_cast<std::size_t>(find(a))] = find(b); }
 };
 
-/// The information-weighted mean of placements (p_i, C_i).
-template <typename Scalar> MappedLandmark<Scalar> fuseMapped(const std::vector<MappedLandmark<Scalar>>& placements) {
-  const Scalar scale = placements.front().covariance.trace();
-  Matrix2<Scalar> information = Matrix2<Scalar>::Zero();
-  Vector2<Scalar> weighted = Vector2<Scalar>::Zero();
-  for (const auto& placement : placements) {
-    const Matrix2<Scalar> w = (placement.covariance / scale).inverse();
-    information += w;
-    weighted += w * placement.p_map;
-  }
-  MappedLandmark<Scalar> fused;
-  fused.id = placements.front().id;
-  const Matrix2<Scalar> covariance = information.inverse();
-  fused.p_map = covariance * weighted;
-  fused.covariance = covariance * scale;
-  return fused;
-}
-
 }  // namespace detail
 
 /// @brief One estimate of all robots and unknown landmarks (maximum likelihood under a Huber loss):
@@ -290,7 +273,7 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
       if (placements[j].empty()) continue;
       if (!placed[j]) changed = true;
       placed[j] = true;
-      placement[j] = detail::fuseMapped(placements[j]);
+      placement[j] = fuseMapped(placements[j]);
     }
   }
 

@@ -4,6 +4,7 @@
 
 #include <comap/area.hpp>
 #include <comap/correspondence.hpp>
+#include <comap/fusion.hpp>
 #include <comap/joint_solver.hpp>
 #include <comap/known_landmarks.hpp>
 #include <comap/ml_pose_solver.hpp>
@@ -453,14 +454,18 @@ template <typename Scalar> class SharedMap {
     entry.constrained = true;
   }
 
+  /// Fuses @p entry's placements (fuseMapped) after the χ² gate between every two of them
+  /// (mahalanobisSquared on C_i + C_j): when some fail it, the placement most others agree with
+  /// and those that agree with it, the rest left out as outliers; without such a majority, a
+  /// conflict, and the most certain placement stands.
   static void fusePlacements(UnknownLandmarkEstimate<Scalar>& entry, Scalar gate) {
     const auto& placements = entry.placements;
     const std::size_t n = placements.size();
     std::vector<bool> agree(n * n, true);  // agree[i n + j]: placements i and j pass the gate
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = i + 1; j < n; ++j) {
-        const Vector2<Scalar> difference = placements[i].p_map - placements[j].p_map;
-        const Scalar d2 = difference.dot((placements[i].covariance + placements[j].covariance).inverse() * difference);
+        const Scalar d2 = mahalanobisSquared<Scalar>(placements[i].p_map - placements[j].p_map,
+                                                     placements[i].covariance + placements[j].covariance);
         entry.max_mahalanobis_squared = std::max(entry.max_mahalanobis_squared, d2);
         agree[i * n + j] = agree[j * n + i] = d2 <= gate;
       }
@@ -491,19 +496,12 @@ template <typename Scalar> class SharedMap {
       keepMostCertain(entry);
       return;
     }
-    // Covariances are divided by a common scale first, so that tiny ones (float, 1e-18 m^2) do not
-    // underflow in the 2x2 determinants.
-    const Scalar scale = placements[members.front()].covariance.trace();
-    Matrix2<Scalar> information = Matrix2<Scalar>::Zero();
-    Vector2<Scalar> weighted = Vector2<Scalar>::Zero();
-    for (const std::size_t member : members) {
-      const Matrix2<Scalar> placement_information = (placements[member].covariance / scale).inverse();
-      information += placement_information;
-      weighted += placement_information * placements[member].p_map;
-    }
-    const Matrix2<Scalar> scaled_covariance = information.inverse();
-    entry.p_map = scaled_covariance * weighted;
-    entry.covariance = scaled_covariance * scale;
+    std::vector<MappedLandmark<Scalar>> fused_members;
+    fused_members.reserve(members.size());
+    for (const std::size_t member : members) fused_members.push_back(placements[member]);
+    const MappedLandmark<Scalar> fused = fuseMapped(fused_members);
+    entry.p_map = fused.p_map;
+    entry.covariance = fused.covariance;
   }
 
   KnownLandmarks<Scalar> known_;
