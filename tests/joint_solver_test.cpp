@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace test = comap::test;
@@ -339,4 +340,40 @@ TEST_CASE_TEMPLATE("fuzz finding: an observation covariance of condition 1e83 ga
     CHECK(landmark.p_map.allFinite());
     CHECK(positiveDefinite(landmark.covariance));
   }
+}
+
+TEST_CASE_TEMPLATE("fuzz finding: a mark 1.6e77 m away left its robot a heading variance of -5e-142", Scalar, float,
+                   double) {
+  // fuzz_shared_map: robot r0 saw unknown mark 6 at 1.6e77 m, alone. The mark's factor in the
+  // system cancels exactly, but rounding left the terms of 1e156 behind, and r0's heading variance
+  // came out -5.2e-142 instead of 3.5e-3, which made every mark it placed far too certain. A mark
+  // that one robot alone sees is now placed from that robot after the solve: the robot's marginal
+  // is the one without that mark (here float takes the fourth root of its largest value, 4.3e9 m).
+  const comap::Pose2<Scalar> pose{Scalar(0.6), Scalar(0.75), Scalar(-1.57)};
+  const Scalar sigma = Scalar(0.05);
+  comap::JointProblem<Scalar> problem;
+  const std::vector<std::pair<comap::LandmarkId, Vector2<Scalar>>> known = {
+      {1, {Scalar(0), Scalar(0)}}, {2, {Scalar(0), Scalar(1.5)}}, {4, {Scalar(1.2), Scalar(0)}}};
+  problem.observations.emplace_back();
+  for (const auto& [id, p_map] : known) {
+    REQUIRE(problem.known.add(id, p_map));
+    problem.observations[0].push_back(test::observePoint(pose, id, p_map, sigma));
+  }
+  problem.observations[0].push_back(test::observePoint(pose, 7, Vector2<Scalar>(Scalar(1), Scalar(0.25)), sigma));
+  const auto without_far = comap::solveJoint(problem, comap::JointOptions<Scalar>{});
+  const Scalar far = std::sqrt(std::sqrt(std::numeric_limits<Scalar>::max()));
+  problem.observations[0].push_back(comap::Observation<Scalar>::fromPoint(6, Vector2<Scalar>(far, Scalar(0.2359)), sigma));
+  const auto with_far = comap::solveJoint(problem, comap::JointOptions<Scalar>{});
+  REQUIRE(without_far);
+  REQUIRE(with_far);
+  REQUIRE(with_far->robots[0].pose);
+  CHECK(test::near(with_far->robots[0].covariance, without_far->robots[0].covariance, Scalar(1e-6)));
+  CHECK(with_far->robots[0].covariance(2, 2) > Scalar(1e-4));
+  CHECK(with_far->robots[0].factors == 5);
+  REQUIRE(with_far->landmarks.size() == 2);
+  const auto& near_mark = with_far->landmarks[1];  // by id: 6, then 7
+  REQUIRE(near_mark.determined);
+  CHECK(test::near(near_mark.covariance, without_far->landmarks[0].covariance, Scalar(1e-6)));
+  const auto& far_mark = with_far->landmarks[0];
+  if (far_mark.determined) CHECK(positiveDefinite(far_mark.covariance));
 }

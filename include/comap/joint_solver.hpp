@@ -153,6 +153,8 @@ struct DisjointSets {
 /// minimizes sum_f rho(|e_f|_W) over every observation factor, e = R_r^T (p - t_r) - l with p a
 /// known landmark (W = (cov + R^T cov_map R)^-1), an unknown landmark variable or another robot's
 /// position, by Levenberg-Marquardt on Eigen's SimplicialLDLT. Known landmarks fix the gauge.
+/// A landmark that one localized robot alone sees tells nothing about it: it gets no variable and
+/// is placed from that robot after the solve, with the marginal J cov_pose J^T + R cov R^T.
 /// Initialization without guesses: robots seeing >= 2 known or already placed points are
 /// localized (solvePoseRobust), the unknown landmarks they see placed, localized robots' positions
 /// offered to those who see them, a robot sighted by a localized one placed there and turned
@@ -277,7 +279,29 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     }
   }
 
-  // Variables: the localized robots (3 each), then the placed landmarks (2 each).
+  // A placed landmark that one localized robot alone sees is a leaf of the factor graph: its
+  // factor is zero at the optimum and tells nothing about that robot, so it gets no variable and
+  // is placed from the robot afterwards (the same estimate and marginal). In the system it only
+  // adds cancelling terms, which rounding left behind as a heading variance of -5e-142 for a
+  // mark 1.6e77 m away (found by fuzzing the shared map).
+  std::vector<int> leaf_robot(solution.landmarks.size(), -1);
+  std::vector<int> landmark_observers(solution.landmarks.size(), 0);
+  std::vector<const Observation<Scalar>*> leaf_observation(solution.landmarks.size(), nullptr);
+  for (std::size_t r = 0; r < robot_count; ++r) {
+    if (!localized[r]) continue;
+    for (const auto& observation : problem.observations[r]) {
+      if (problem.known.contains(observation.id)) continue;
+      const auto j = static_cast<std::size_t>(landmark_index.at(observation.id));
+      if (++landmark_observers[j] == 1) {
+        leaf_robot[j] = static_cast<int>(r);
+        leaf_observation[j] = &observation;
+      } else {
+        leaf_robot[j] = -1;
+      }
+    }
+  }
+
+  // Variables: the localized robots (3 each), then the placed landmarks but leaves (2 each).
   std::vector<int> robot_offset(robot_count, -1), landmark_offset(solution.landmarks.size(), -1);
   int size = 0;
   for (std::size_t r = 0; r < robot_count; ++r) {
@@ -287,15 +311,20 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     }
   }
   for (std::size_t j = 0; j < placed.size(); ++j) {
-    if (placed[j]) {
+    if (placed[j] && leaf_robot[j] < 0) {
       landmark_offset[j] = size;
       size += 2;
     }
   }
   std::vector<detail::JointFactor<Scalar>> factors;
+  std::vector<int> leaves_of(robot_count, 0);
   for (std::size_t r = 0; r < robot_count; ++r) {
     if (!localized[r]) continue;
     for (const auto& observation : problem.observations[r]) {
+      if (!problem.known.contains(observation.id) && leaf_robot[static_cast<std::size_t>(landmark_index.at(observation.id))] >= 0) {
+        ++leaves_of[r];
+        continue;
+      }
       detail::JointFactor<Scalar> factor;
       factor.robot = static_cast<int>(r);
       factor.l = observation.p_robot;
@@ -430,6 +459,7 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     }
   }
   solution.cost = evaluate(x, nullptr, nullptr, &solution.robots);
+  for (std::size_t r = 0; r < robot_count; ++r) solution.robots[r].factors += leaves_of[r];
   solution.iterations = iteration;
   if (size == 0) solution.converged = true;
   solution.degrees_of_freedom = 2 * static_cast<int>(factors.size()) - size;
@@ -440,6 +470,9 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
   for (const auto& f : factors) {
     if (f.landmark >= 0) sets.unite(f.robot, static_cast<int>(robot_count) + f.landmark);
     if (f.target >= 0) sets.unite(f.robot, f.target);
+  }
+  for (std::size_t j = 0; j < leaf_robot.size(); ++j) {
+    if (leaf_robot[j] >= 0) sets.unite(leaf_robot[j], static_cast<int>(robot_count + j));
   }
   for (const auto& f : factors) {
     if (f.landmark < 0 && f.target < 0) anchored[static_cast<std::size_t>(sets.find(f.robot))] = true;
@@ -465,7 +498,12 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
       }
     }
   }
-  const bool any_wanted = std::find(robot_wanted.begin(), robot_wanted.end(), true) != robot_wanted.end() ||
+  // A leaf's marginal is its robot's, carried through the projection: the robot's is needed too.
+  std::vector<bool> robot_marginal = robot_wanted;
+  for (std::size_t j = 0; j < leaf_robot.size(); ++j) {
+    if (leaf_robot[j] >= 0 && landmark_wanted[j]) robot_marginal[static_cast<std::size_t>(leaf_robot[j])] = true;
+  }
+  const bool any_wanted = std::find(robot_marginal.begin(), robot_marginal.end(), true) != robot_marginal.end() ||
                           std::find(landmark_wanted.begin(), landmark_wanted.end(), true) != landmark_wanted.end();
   if (size > 0 && any_wanted) {
     ldlt.compute(hessian);
@@ -481,22 +519,46 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     }
     return (Scalar(0.5) * (block + block.transpose())).eval();
   };
+  std::vector<Result<Matrix3<Scalar>>> robot_covariance(robot_count, Error::kRobotNotLocalized);
   for (std::size_t r = 0; r < robot_count; ++r) {
     auto& robot = solution.robots[r];
     if (robot_offset[r] < 0) continue;
     const int o = robot_offset[r];
     robot.pose = Pose2<Scalar>{x(o), x(o + 1), x(o + 2)};
     robot.component = componentOf(static_cast<int>(r));
-    if (!robot_wanted[r]) continue;
-    const auto covariance = marginal(o, 3);
+    if (!robot_marginal[r]) continue;
+    const Matrix3<Scalar> covariance = marginal(o, 3);
     if (detail::isPositiveDefinite(covariance)) {
-      robot.covariance = covariance;
+      robot_covariance[r] = covariance;
     } else {
-      robot.pose = Error::kDegenerateGeometry;
+      robot_covariance[r] = Error::kDegenerateGeometry;
+    }
+    if (!robot_wanted[r]) continue;
+    if (robot_covariance[r]) {
+      robot.covariance = *robot_covariance[r];
+    } else {
+      robot.pose = robot_covariance[r].error();
     }
   }
   for (std::size_t j = 0; j < solution.landmarks.size(); ++j) {
     auto& landmark = solution.landmarks[j];
+    if (const int r = leaf_robot[j]; r >= 0) {
+      const auto leaf = static_cast<std::size_t>(r);
+      PoseEstimate<Scalar> estimate;
+      estimate.T_map_robot = Pose2<Scalar>{x(robot_offset[leaf]), x(robot_offset[leaf] + 1), x(robot_offset[leaf] + 2)};
+      landmark.determined = true;
+      landmark.p_map = estimate.T_map_robot * leaf_observation[j]->p_robot;
+      landmark.component = componentOf(static_cast<int>(robot_count + j));
+      if (!landmark_wanted[j]) continue;
+      if (robot_covariance[leaf]) estimate.cov_pose = *robot_covariance[leaf];
+      const Matrix2<Scalar> covariance = projectToMap(estimate, *leaf_observation[j]).covariance;
+      if (robot_covariance[leaf] && detail::isPositiveDefinite(covariance)) {
+        landmark.covariance = covariance;
+      } else {
+        landmark.determined = false;
+      }
+      continue;
+    }
     if (landmark_offset[j] < 0) continue;
     landmark.determined = true;
     landmark.p_map = x.template segment<2>(landmark_offset[j]);
