@@ -12,7 +12,8 @@
 #include <cstddef>
 
 // Declared here rather than through <malloc.h> and <cstdlib>: those headers declare malloc and the
-// others with reserved parameter names (__size, __ptr) that the definitions below cannot share.
+// others with reserved parameter names (__size, __ptr), which clang-tidy's
+// readability-inconsistent-declaration-parameter-name reports against the definitions below.
 // The __libc_ names are glibc's, reserved because they belong to the implementation.
 extern "C" {
 std::size_t malloc_usable_size(void* pointer) noexcept;

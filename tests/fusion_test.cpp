@@ -60,9 +60,10 @@ TEST_CASE_TEMPLATE("fuseMapped gives the same mean at every covariance scale", S
 }
 
 TEST_CASE_TEMPLATE("fuseMapped gives an unresolvable variance no information", Scalar, float, double) {
-  // b's variance along y is 1e-12 of the one along x (beyond float and double rounding after
-  // the rotation by 45 degrees), so its covariance cannot say which direction is the certain one:
-  // b adds nothing and a stands alone.
+  // b's variance along (1, -1) / sqrt(2) is 1e-14 (float) or 1e-17 (double) of the one along
+  // (1, 1) / sqrt(2), below what either resolves: its entries come out rank one, exact along a
+  // line where it disagrees with a by 6.4 m. That direction gets no information, and along the
+  // other b's variance of 1e20 gives next to none, so a stands alone.
   const auto a = placement<Scalar>(1.0, 2.0, 0.01, 0, 0.04);
   const Scalar large = Scalar(1e20);
   const Scalar thin = large * Scalar(1e-12) * (sizeof(Scalar) == sizeof(float) ? Scalar(1e-2) : Scalar(1e-5));

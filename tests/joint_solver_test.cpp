@@ -374,6 +374,7 @@ TEST_CASE_TEMPLATE("fuzz finding: a mark 1.6e77 m away left its robot a heading 
   const auto& near_mark = with_far->landmarks[1];  // by id: 6, then 7
   REQUIRE(near_mark.determined);
   CHECK(test::near(near_mark.covariance, without_far->landmarks[0].covariance, Scalar(1e-6)));
-  const auto& far_mark = with_far->landmarks[0];
-  if (far_mark.determined) CHECK(positiveDefinite(far_mark.covariance));
+  const auto& far_mark = with_far->landmarks[0];  // placed from the robot: R l + t
+  const Vector2<Scalar> far_truth = pose * Vector2<Scalar>(far, Scalar(0.2359));
+  CHECK(test::near(far_mark.p_map, far_truth, far * Scalar(1e-5)));
 }

@@ -17,11 +17,12 @@
 namespace comap {
 namespace detail {
 
-/// Σ^-1 = V diag(1 / λ) V^T of a symmetric 2x2 covariance Σ, where a variance that rounding
-/// cannot resolve (λ <= 4 ε λ_max, negative ones included) carries no information and a
-/// non-finite Σ none at all: never more information than Σ holds. The plain inverse of a
-/// placement from an observation covariance of 1.4e188 overflowed its determinant to NaN (found
-/// by fuzzing the shared map).
+/// Sigma^-1 = V diag(1 / lambda) V^T of a symmetric 2x2 covariance Sigma, where a variance below
+/// what rounding resolves (lambda <= 4 eps lambda_max, negative ones included) is given no
+/// information and a non-finite Sigma none at all: it never claims more than Sigma holds, but a
+/// gate is then blind along that direction (a condition above 1 / (4 eps): 2e6 in float, 1e15
+/// in double). The plain inverse of a placement from an observation covariance of 1.4e188
+/// overflowed its determinant to NaN (found by fuzzing the shared map).
 template <typename Scalar> Matrix2<Scalar> resolvableInformation(const Matrix2<Scalar>& covariance) {
   if (!covariance.allFinite()) return Matrix2<Scalar>::Zero();
   const Eigen::SelfAdjointEigenSolver<Matrix2<Scalar>> eigen(covariance * Scalar(0.5) + covariance.transpose() * Scalar(0.5));
@@ -40,9 +41,10 @@ template <typename Scalar> Scalar largestMagnitude(const Matrix2<Scalar>& matrix
 
 }  // namespace detail
 
-/// @brief d^2 = e^T Σ^-1 e, computed on Σ / max|Σ_ij| so that tiny and huge Σ neither underflow
-/// nor overflow; directions Σ cannot resolve add nothing, an infinite Σ gives 0 and an infinite
-/// e gives +inf (never NaN). A zero Σ gives 0 for e = 0 and +inf otherwise.
+/// @brief d^2 = e^T Sigma^-1 e, computed on Sigma / max|Sigma_ij| so that tiny and huge Sigma
+/// neither underflow nor overflow, with detail::resolvableInformation (directions Sigma cannot
+/// resolve add nothing). Never NaN: a non-finite Sigma (no information) gives 0, whatever e is; a
+/// zero Sigma gives 0 for e = 0 and +inf otherwise; an e that overflows gives +inf.
 template <typename Scalar> Scalar mahalanobisSquared(const Vector2<Scalar>& difference, const Matrix2<Scalar>& covariance) {
   constexpr Scalar kInfinity = std::numeric_limits<Scalar>::infinity();
   if (!covariance.allFinite()) return Scalar(0);
@@ -53,11 +55,11 @@ template <typename Scalar> Scalar mahalanobisSquared(const Vector2<Scalar>& diff
 }
 
 /// @brief The information-weighted mean of independent placements (p_k, C_k) of one landmark,
-/// C = (Σ_k C_k^-1)^-1, p = C Σ_k C_k^-1 p_k, with every C_k divided by the smallest max|C_ij|
-/// first and each C_k^-1 from detail::resolvableInformation. Non-finite placements are left out;
-/// on a zero scale or a sum of information that is not positive definite, the finite placement
-/// with the smallest trace stands alone (the first placement when none is finite). @p placements
-/// must not be empty.
+/// C = (sum_k C_k^-1)^-1, p = C sum_k C_k^-1 p_k, with every C_k divided by the smallest
+/// max|C_ij| first and each C_k^-1 from detail::resolvableInformation. Non-finite placements are
+/// left out; on a zero scale or a sum of information that is not positive definite, the finite
+/// placement with the smallest trace stands alone (the first placement when none is finite).
+/// @p placements must not be empty.
 template <typename Scalar> MappedLandmark<Scalar> fuseMapped(const std::vector<MappedLandmark<Scalar>>& placements) {
   const auto finite = [](const MappedLandmark<Scalar>& placement) {
     return placement.p_map.allFinite() && placement.covariance.allFinite();

@@ -87,7 +87,9 @@ template <typename Scalar> struct JointRobot {
 template <typename Scalar> struct JointLandmark {
   LandmarkId id = 0;
   /// false: seen by no reachable robot, or its marginal covariance, asked for, came out not
-  /// positive definite (an ill-conditioned information matrix); p_map is then meaningless
+  /// positive definite (an ill-conditioned information matrix; for a mark that one robot alone
+  /// sees, also when that robot's marginal did, even if it was not asked for); p_map is then
+  /// meaningless
   bool determined = false;
   Vector2<Scalar> p_map = Vector2<Scalar>::Zero();
   Matrix2<Scalar> covariance = Matrix2<Scalar>::Zero();  ///< marginal; zero when not computed
@@ -153,8 +155,9 @@ struct DisjointSets {
 /// minimizes sum_f rho(|e_f|_W) over every observation factor, e = R_r^T (p - t_r) - l with p a
 /// known landmark (W = (cov + R^T cov_map R)^-1), an unknown landmark variable or another robot's
 /// position, by Levenberg-Marquardt on Eigen's SimplicialLDLT. Known landmarks fix the gauge.
-/// A landmark that one localized robot alone sees tells nothing about it: it gets no variable and
-/// is placed from that robot after the solve, with the marginal J cov_pose J^T + R cov R^T.
+/// A landmark that one localized robot alone sees tells nothing about that robot: it gets no
+/// variable and is placed from the robot after the solve, with the marginal
+/// J cov_pose J^T + R cov R^T.
 /// Initialization without guesses: robots seeing >= 2 known or already placed points are
 /// localized (solvePoseRobust), the unknown landmarks they see placed, localized robots' positions
 /// offered to those who see them, a robot sighted by a localized one placed there and turned

@@ -454,7 +454,7 @@ template <typename Scalar> class SharedMap {
     entry.constrained = true;
   }
 
-  /// Fuses @p entry's placements (fuseMapped) after the χ² gate between every two of them
+  /// Fuses @p entry's placements (fuseMapped) after the chi^2 gate between every two of them
   /// (mahalanobisSquared on C_i + C_j): when some fail it, the placement most others agree with
   /// and those that agree with it, the rest left out as outliers; without such a majority, a
   /// conflict, and the most certain placement stands.
