@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
 
-file(READ "${CMAKE_CURRENT_SOURCE_DIR}/include/comap/version.hpp" comap_version_header)
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/include/comap/core/version.hpp" comap_version_header)
 foreach(part MAJOR MINOR PATCH)
   string(REGEX MATCH "#define COMAP_VERSION_${part} ([0-9]+)" _ "${comap_version_header}")
   set(comap_version_${part} "${CMAKE_MATCH_1}")

@@ -5,7 +5,7 @@
 // BM_JointFleetAllMarginals one with every robot's and landmark's (what SharedMap asks for). Counters:
 // robots localized, variables, and the heap one solve needs at its peak (bytes in use above what
 // was in use before it, heap_counter.hpp), in MiB and in bytes per observation.
-#include <comap/joint_solver.hpp>
+#include <comap/map/joint_solver.hpp>
 
 #include "heap_counter.hpp"
 

@@ -1,5 +1,5 @@
 // Maximum-likelihood refinement (closed-form start, then Gauss-Newton) with full covariances.
-#include <comap/ml_pose_solver.hpp>
+#include <comap/core/ml_pose_solver.hpp>
 
 #include "support/problem.hpp"
 

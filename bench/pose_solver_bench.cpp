@@ -1,5 +1,5 @@
 // The closed-form solver against its peer, Eigen::umeyama (2 x N, no scaling), on the same data.
-#include <comap/pose_solver.hpp>
+#include <comap/core/pose_solver.hpp>
 
 #include <Eigen/Geometry>
 

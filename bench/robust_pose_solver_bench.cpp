@@ -1,6 +1,6 @@
 // The misread-proof solver: one observation in ten given another known landmark's position, so
 // the hypothesize-and-verify path runs (clean data would take the ML fast path).
-#include <comap/robust_pose_solver.hpp>
+#include <comap/core/robust_pose_solver.hpp>
 
 #include "support/problem.hpp"
 

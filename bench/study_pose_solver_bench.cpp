@@ -1,5 +1,5 @@
 // The study's pairwise pose solver: n (n - 1) / 2 pairs, each a 4x4 QR solve.
-#include <comap/study_pose_solver.hpp>
+#include <comap/core/study_pose_solver.hpp>
 
 #include "support/problem.hpp"
 

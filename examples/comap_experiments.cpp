@@ -90,7 +90,7 @@ std::optional<Arguments> parseArguments(int argc, char** argv) {
 
 /// A scenario to run and, for the study's own four, the number of its experiment.
 struct Run {
-  comap::sim::Scenario<double> scenario;
+  comap::Scenario<double> scenario;
   int study_experiment = 0;
 };
 

@@ -7,7 +7,7 @@
 #include <comap/io/map_csv.hpp>
 #include <comap/io/observations_csv.hpp>
 #include <comap/io/svg_map.hpp>
-#include <comap/shared_map.hpp>
+#include <comap/map/map_solver.hpp>
 
 #include <algorithm>
 #include <cstdio>

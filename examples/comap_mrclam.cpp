@@ -2,14 +2,14 @@
 // robot that saw 3+ landmarks is a snapshot; the robot is localized from the landmarks the split
 // calls known, the others are mapped and fused over all snapshots, and everything is scored
 // against the Vicon groundtruth. --calibrate fits the range-bearing noise model instead.
-#include <comap/angles.hpp>
+#include <comap/core/angles.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/map_csv.hpp>
 #include <comap/io/mrclam.hpp>
 #include <comap/io/mrclam_evaluation.hpp>
 #include <comap/io/svg_map.hpp>
 #include <comap/io/svg_noise_plot.hpp>
-#include <comap/shared_map.hpp>
+#include <comap/map/map_solver.hpp>
 
 #include <cmath>
 #include <cstdio>

@@ -6,7 +6,7 @@
 #include "support/fuzz_input.hpp"
 
 #include <comap/adapters/naoqi_convert.hpp>
-#include <comap/naomark.hpp>
+#include <comap/core/naomark.hpp>
 
 #include <vector>
 

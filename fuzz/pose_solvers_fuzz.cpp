@@ -3,10 +3,10 @@
 // its heading in (-pi, pi] and a finite, symmetric, positive semi-definite covariance.
 #include "support/fuzz_input.hpp"
 
-#include <comap/ml_pose_solver.hpp>
-#include <comap/pose_solver.hpp>
-#include <comap/robust_pose_solver.hpp>
-#include <comap/study_pose_solver.hpp>
+#include <comap/core/ml_pose_solver.hpp>
+#include <comap/core/pose_solver.hpp>
+#include <comap/core/robust_pose_solver.hpp>
+#include <comap/core/study_pose_solver.hpp>
 
 #include <vector>
 

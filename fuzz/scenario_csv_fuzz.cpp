@@ -9,8 +9,8 @@
 
 namespace {
 
-template <typename Scalar> bool sameMarks(const std::vector<comap::sim::SimulatedMark<Scalar>>& a,
-                                          const std::vector<comap::sim::SimulatedMark<Scalar>>& b) {
+template <typename Scalar> bool sameMarks(const std::vector<comap::ScenarioMark<Scalar>>& a,
+                                          const std::vector<comap::ScenarioMark<Scalar>>& b) {
   if (a.size() != b.size()) return false;
   for (std::size_t k = 0; k < a.size(); ++k) {
     if (a[k].id != b[k].id || a[k].p_map != b[k].p_map) return false;

@@ -5,7 +5,7 @@
 // covariance; what it refuses must leave it as it was.
 #include "support/fuzz_input.hpp"
 
-#include <comap/shared_map.hpp>
+#include <comap/map/map_solver.hpp>
 
 #include <string>
 #include <vector>

@@ -29,12 +29,12 @@ function(comap_unity_group name)
   list(TRANSFORM ARGN PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
   set_source_files_properties(${ARGN} PROPERTIES UNITY_GROUP "${name}")
 endfunction()
-comap_unity_group(maps shared_map_test.cpp area_test.cpp io/map_csv_test.cpp io/svg_map_test.cpp
+comap_unity_group(maps map/shared_map_test.cpp core/area_test.cpp io/map_csv_test.cpp io/svg_map_test.cpp
                   adapters/naoqi_simulated_test.cpp)
 comap_unity_group(simulation sim/experiment_test.cpp sim/pipeline_test.cpp accuracy/estimation_accuracy_test.cpp
-                  io/mrclam_evaluation_test.cpp study_pose_solver_test.cpp)
-comap_unity_group(solvers error_catalogue_test.cpp joint_solver_test.cpp crlb_test.cpp ml_pose_solver_test.cpp robust_pose_solver_test.cpp
-                  pose_estimate_test.cpp pose_solver_test.cpp)
+                  io/mrclam_evaluation_test.cpp core/study_pose_solver_test.cpp)
+comap_unity_group(solvers error_catalogue_test.cpp map/joint_solver_test.cpp core/crlb_test.cpp core/ml_pose_solver_test.cpp
+                  core/robust_pose_solver_test.cpp core/pose_estimate_test.cpp core/pose_solver_test.cpp)
 if(COMAP_UNITY_TESTS)
   set_target_properties(comap_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 endif()

@@ -1,17 +1,17 @@
 // The README's table of errors against the code: it lists every comap::Error enumerator of
 // result.hpp and no other, and each one comes out of a public entry point as the table says.
-#include <comap/angles.hpp>
-#include <comap/angular_size.hpp>
-#include <comap/area.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/angular_size.hpp>
+#include <comap/core/area.hpp>
+#include <comap/core/known_landmarks.hpp>
+#include <comap/core/ml_pose_solver.hpp>
+#include <comap/core/pose_solver.hpp>
+#include <comap/core/result.hpp>
+#include <comap/core/robust_pose_solver.hpp>
+#include <comap/core/transform_chain.hpp>
 #include <comap/io/known_landmarks_csv.hpp>
 #include <comap/io/svg_heat_map.hpp>
-#include <comap/known_landmarks.hpp>
-#include <comap/ml_pose_solver.hpp>
-#include <comap/pose_solver.hpp>
-#include <comap/result.hpp>
-#include <comap/robust_pose_solver.hpp>
-#include <comap/shared_map.hpp>
-#include <comap/transform_chain.hpp>
+#include <comap/map/map_solver.hpp>
 
 #include "support/error_checks.hpp"
 #include "support/map_fixtures.hpp"
@@ -44,7 +44,7 @@ std::string readText(const std::string& path) {
 
 /// The enumerators of `enum class Error { ... };` in result.hpp, in declaration order.
 std::vector<std::string> enumeratorsInSource() {
-  const std::string source = readText(COMAP_SOURCE_DIR "/include/comap/result.hpp");
+  const std::string source = readText(COMAP_SOURCE_DIR "/include/comap/core/result.hpp");
   const std::size_t begin = source.find("enum class Error {");
   REQUIRE(begin != std::string::npos);
   const std::size_t end = source.find("};", begin);
@@ -172,7 +172,7 @@ template <typename Scalar> std::map<comap::Error, std::function<test::ErrorOf()>
     return test::errorOf(comap::io::readKnownLandmarksCsv<Scalar>(in, "known.csv"));
   };
   t[Error::kInvalidGrid] = [] {
-    comap::io::HeatMapGrid<Scalar> grid;
+    comap::Grid2<Scalar> grid;
     grid.columns = 2;
     grid.rows = 2;
     grid.values = {Scalar(1), Scalar(2), Scalar(3)};

@@ -2,9 +2,9 @@
 /// Benchmark inputs: n landmarks 0.5 to 5 m around a robot, seen with range-bearing noise.
 #pragma once
 
-#include <comap/correspondence.hpp>
-#include <comap/observation.hpp>
-#include <comap/pose2.hpp>
+#include <comap/core/correspondence.hpp>
+#include <comap/core/observation.hpp>
+#include <comap/core/pose2.hpp>
 
 #include <benchmark/benchmark.h>
 

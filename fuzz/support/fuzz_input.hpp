@@ -3,8 +3,8 @@
 /// a failed check prints what broke and aborts, which libFuzzer reports as a finding.
 #pragma once
 
-#include <comap/angles.hpp>
-#include <comap/types.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/types.hpp>
 
 #include <Eigen/Eigenvalues>
 

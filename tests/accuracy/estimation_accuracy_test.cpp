@@ -10,14 +10,14 @@
 /// Position bound sqrt(trace of the position block), heading bound sqrt(heading variance).
 /// NEES: e^T cov_pose^-1 e of the 3-D error e = (dx, dy, wrapped d heading) with the estimate's
 /// own cov_pose; 3 for a consistent estimator.
-#include <comap/correspondence.hpp>
-#include <comap/crlb.hpp>
-#include <comap/known_landmarks.hpp>
-#include <comap/ml_pose_solver.hpp>
-#include <comap/robust_pose_solver.hpp>
+#include <comap/core/correspondence.hpp>
+#include <comap/core/crlb.hpp>
+#include <comap/core/known_landmarks.hpp>
+#include <comap/core/ml_pose_solver.hpp>
+#include <comap/core/robust_pose_solver.hpp>
+#include <comap/core/study_pose_solver.hpp>
 #include <comap/sim/pipeline.hpp>
 #include <comap/sim/scenario.hpp>
-#include <comap/study_pose_solver.hpp>
 
 #include "support/error_checks.hpp"
 

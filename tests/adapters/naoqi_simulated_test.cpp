@@ -2,10 +2,10 @@
 // through the adapter and the rest of the pipeline and give the same map as the detections
 // themselves: the whole pipeline runs on simulated data unchanged, the NAOqi path included.
 #include <comap/adapters/naoqi_convert.hpp>
-#include <comap/shared_map.hpp>
+#include <comap/core/sweeps.hpp>
+#include <comap/map/map_solver.hpp>
 #include <comap/sim/nao_sensor.hpp>
 #include <comap/sim/scenario.hpp>
-#include <comap/sweeps.hpp>
 
 #include "support/fake_naoqi_value.hpp"
 
@@ -42,7 +42,7 @@ struct Recorded {
   int values = 0;
 };
 
-Recorded recordScenario(const comap::sim::Scenario<double>& scenario, unsigned seed) {
+Recorded recordScenario(const comap::Scenario<double>& scenario, unsigned seed) {
   const comap::sim::SweepSimulationOptions<double> options;
   std::mt19937 rng(seed);
   Recorded recorded;
@@ -53,7 +53,7 @@ Recorded recordScenario(const comap::sim::Scenario<double>& scenario, unsigned s
   for (const auto& robot : scenario.robots) {
     comap::SweepRecorder<double> direct, through_naoqi;
     for (const auto& sweep :
-         comap::sim::simulateSweeps(robot.T_map_robot, comap::sim::allMarks(scenario), scenario.walls, options, rng)) {
+         comap::sim::simulateSweeps(robot.T_map_robot, comap::allMarks(scenario), scenario.walls, options, rng)) {
       direct.startSweep();
       through_naoqi.startSweep();
       for (const auto& detection : sweep) {

@@ -14,12 +14,12 @@ namespace test = comap::test;
 namespace {
 
 template <typename Scalar>
-comap::Result<comap::sim::Scenario<Scalar>, comap::io::ParseError> parse(const std::string& text) {
+comap::Result<comap::Scenario<Scalar>, comap::io::ParseError> parse(const std::string& text) {
   std::istringstream in(text);
   return comap::io::readScenarioCsv<Scalar>(in, "s.csv");
 }
 
-template <typename Scalar> void checkSame(const comap::sim::Scenario<Scalar>& a, const comap::sim::Scenario<Scalar>& b) {
+template <typename Scalar> void checkSame(const comap::Scenario<Scalar>& a, const comap::Scenario<Scalar>& b) {
   REQUIRE(a.walls.size() == b.walls.size());
   for (std::size_t i = 0; i < a.walls.size(); ++i) {
     CHECK(a.walls[i].a == b.walls[i].a);
@@ -62,7 +62,7 @@ TEST_CASE_TEMPLATE("a scenario file is read row by row", Scalar, float, double) 
   REQUIRE(scenario->known.size() == 2);
   CHECK(scenario->known[0].id == 68);
   CHECK(scenario->known[0].p_map.x() == Scalar(1.11));
-  CHECK(scenario->known[0].height == comap::sim::kStudyMarkHeight<Scalar>);
+  CHECK(scenario->known[0].height == comap::kStudyMarkHeight<Scalar>);
   CHECK(scenario->known[1].id == 9);
   REQUIRE(scenario->unknown.size() == 1);
   CHECK(scenario->unknown[0].p_map.y() == Scalar(0.5));
@@ -77,7 +77,7 @@ TEST_CASE_TEMPLATE("writing then reading gives the same scenario", Scalar, float
   for (auto scenario : {comap::sim::studyExperiment1<Scalar>(), comap::sim::studyExperiment4<Scalar>()}) {
     CAPTURE(scenario.name);
     scenario.robots.push_back({" odd \"name\", too ", {Scalar(0.1) / Scalar(3), Scalar(-1e-7), Scalar(-3.1)}});
-    scenario.unknown.push_back({123456, {Scalar(2.0) / Scalar(3), Scalar(1e6)}, comap::sim::kStudyMarkHeight<Scalar>});
+    scenario.unknown.push_back({123456, {Scalar(2.0) / Scalar(3), Scalar(1e6)}, comap::kStudyMarkHeight<Scalar>});
     const std::string text = comap::io::scenarioCsvString(scenario);
     const auto read = parse<Scalar>(text);
     REQUIRE(read);
@@ -147,7 +147,7 @@ TEST_CASE_TEMPLATE("bad scenario rows are reported at their file line and column
 }
 
 TEST_CASE_TEMPLATE("the shipped study scenario files hold exactly the study scenarios", Scalar, float, double) {
-  const comap::sim::Scenario<Scalar> expected[] = {
+  const comap::Scenario<Scalar> expected[] = {
       comap::sim::studyExperiment1<Scalar>(), comap::sim::studyExperiment2<Scalar>(),
       comap::sim::studyExperiment3<Scalar>(), comap::sim::studyExperiment4<Scalar>()};
   for (int number = 1; number <= 4; ++number) {

@@ -22,8 +22,8 @@ namespace test = comap::test;
 namespace {
 
 /// @brief 3 columns x 2 rows of 0.5 m cells from (1, 2): row 0 holds 0, 1, NaN; row 1 holds 2, 3, 4.
-template <typename Scalar> io::HeatMapGrid<Scalar> smallGrid() {
-  io::HeatMapGrid<Scalar> grid;
+template <typename Scalar> comap::Grid2<Scalar> smallGrid() {
+  comap::Grid2<Scalar> grid;
   grid.min_corner = {Scalar(1), Scalar(2)};
   grid.cell_size = {Scalar(0.5), Scalar(0.5)};
   grid.columns = 3;

@@ -11,7 +11,7 @@
 
 namespace {
 
-template <typename Scalar> std::vector<comap::sim::Scenario<Scalar>> studyScenarios() {
+template <typename Scalar> std::vector<comap::Scenario<Scalar>> studyScenarios() {
   return {comap::sim::studyExperiment1<Scalar>(), comap::sim::studyExperiment2<Scalar>(),
           comap::sim::studyExperiment3<Scalar>(), comap::sim::studyExperiment4<Scalar>()};
 }

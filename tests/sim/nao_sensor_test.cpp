@@ -1,7 +1,7 @@
 #include <comap/sim/nao_sensor.hpp>
 
-#include <comap/angular_size.hpp>
-#include <comap/naomark.hpp>
+#include <comap/core/angular_size.hpp>
+#include <comap/core/naomark.hpp>
 
 #include <doctest/doctest.h>
 
@@ -39,7 +39,7 @@ TEST_CASE_TEMPLATE("noise-free detections chain back to the mark's exact robot-f
                    double) {
   std::mt19937 rng(42);
   const comap::Pose2<Scalar> T_map_robot{Scalar(0.4), Scalar(-0.3), Scalar(2.0)};
-  std::vector<comap::sim::SimulatedMark<Scalar>> marks;
+  std::vector<comap::ScenarioMark<Scalar>> marks;
   for (int i = 0; i < 12; ++i) {
     const Scalar angle = Scalar(2.0) + Scalar(0.25) * Scalar(i - 6);  // around the robot's heading
     const Scalar range = Scalar(0.9) + Scalar(0.15) * Scalar(i % 5);
@@ -70,7 +70,7 @@ TEST_CASE_TEMPLATE("marks behind the sweep or below the vertical field of view a
                    double) {
   std::mt19937 rng(42);
   const comap::Pose2<Scalar> T_map_robot{};
-  const std::vector<comap::sim::SimulatedMark<Scalar>> marks = {
+  const std::vector<comap::ScenarioMark<Scalar>> marks = {
       {1, {Scalar(1.5), Scalar(0)}, Scalar(0.35)},     // straight ahead: seen
       {2, {Scalar(-1.5), Scalar(0)}, Scalar(0.35)},    // behind (bearing pi > 90 + 30.5 deg): never
       {3, {Scalar(0.3), Scalar(0)}, Scalar(0.0)},      // at the robot's feet: 59 deg below the axis
@@ -87,7 +87,7 @@ TEST_CASE_TEMPLATE("marks behind the sweep or below the vertical field of view a
 TEST_CASE_TEMPLATE("angular noise has the configured standard deviation", Scalar, float, double) {
   std::mt19937 rng(7);
   const comap::Pose2<Scalar> T_map_robot{};
-  const std::vector<comap::sim::SimulatedMark<Scalar>> marks = {{1, {Scalar(1.5), Scalar(0.2)}, Scalar(0.35)}};
+  const std::vector<comap::ScenarioMark<Scalar>> marks = {{1, {Scalar(1.5), Scalar(0.2)}, Scalar(0.35)}};
   comap::sim::SweepSimulationOptions<Scalar> options;
   options.num_sweeps = 4000;
   const auto sweeps = comap::sim::simulateSweeps(T_map_robot, marks, options, rng);
@@ -119,7 +119,7 @@ template <typename Scalar> comap::Segment2<Scalar> wallFrom(double x1, double y1
                                  comap::Vector2<Scalar>(Scalar(x2), Scalar(y2))};
 }
 
-template <typename Scalar> comap::sim::SimulatedMark<Scalar> markAt(comap::LandmarkId id, double x, double y) {
+template <typename Scalar> comap::ScenarioMark<Scalar> markAt(comap::LandmarkId id, double x, double y) {
   return {id, comap::Vector2<Scalar>(Scalar(x), Scalar(y)), Scalar(0.35)};
 }
 
@@ -156,7 +156,7 @@ TEST_CASE_TEMPLATE("sightMark says why a mark is not seen", Scalar, float, doubl
   const comap::sim::SweepSimulationOptions<Scalar> options;
   const comap::Pose2<Scalar> T_map_robot{};
   const std::vector<comap::Segment2<Scalar>> none;
-  const auto visibilityOf = [&](const comap::sim::SimulatedMark<Scalar>& mark,
+  const auto visibilityOf = [&](const comap::ScenarioMark<Scalar>& mark,
                                 const std::vector<comap::Segment2<Scalar>>& walls) {
     return comap::sim::sightMark(T_map_robot, mark, walls, options).visibility;
   };
@@ -232,7 +232,7 @@ TEST_CASE_TEMPLATE("simulateSweeps detects exactly the marks sightMark calls vis
   const comap::Pose2<Scalar> T_map_robot{Scalar(0.3), Scalar(0.2), Scalar(0.4)};
   const std::vector<comap::Segment2<Scalar>> walls = {wallFrom<Scalar>(1.2, 0.0, 1.2, 0.8),
                                                       wallFrom<Scalar>(2.5, -3, 2.5, 3)};
-  std::vector<comap::sim::SimulatedMark<Scalar>> marks;
+  std::vector<comap::ScenarioMark<Scalar>> marks;
   marks.reserve(40);
   for (int i = 0; i < 40; ++i) {
     const int column = i % 8;
@@ -272,7 +272,7 @@ TEST_CASE_TEMPLATE("misreads replace the id by another mark's at the configured 
   comap::sim::SweepSimulationOptions<Scalar> options;
   options.num_sweeps = 2000;
   options.misread_probability = Scalar(0.1);
-  const std::vector<comap::sim::SimulatedMark<Scalar>> marks = {markAt<Scalar>(5, 1.5, 0.0), markAt<Scalar>(6, 1.5, 0.5),
+  const std::vector<comap::ScenarioMark<Scalar>> marks = {markAt<Scalar>(5, 1.5, 0.0), markAt<Scalar>(6, 1.5, 0.5),
                                                                 markAt<Scalar>(7, 1.5, -0.5)};
   std::mt19937 rng(11);
   const auto sweeps = comap::sim::simulateSweeps(comap::Pose2<Scalar>{}, marks, options, rng);

@@ -1,6 +1,6 @@
 #include <comap/sim/planner.hpp>
 
-#include <comap/crlb.hpp>
+#include <comap/core/crlb.hpp>
 #include <comap/sim/scenario.hpp>
 
 #include "support/error_checks.hpp"
@@ -13,7 +13,7 @@
 
 namespace {
 
-template <typename Scalar> Scalar bluenaoSigma(const comap::sim::Scenario<Scalar>& scenario) {
+template <typename Scalar> Scalar bluenaoSigma(const comap::Scenario<Scalar>& scenario) {
   const comap::sim::SweepSimulationOptions<Scalar> options;
   REQUIRE(scenario.robots.front().name == "bluenao");
   const auto sigma = comap::sim::predictPositionSigma(scenario.robots.front().T_map_robot, scenario.known,
@@ -47,7 +47,7 @@ TEST_CASE_TEMPLATE("predictSweepCovariance in an open room is the bound of the v
   const auto predicted = comap::sim::predictSweepCovariance(truth, scenario.known, {}, options);
   REQUIRE(predicted);
   struct SightedModel {
-    const comap::sim::Scenario<Scalar>* scenario;
+    const comap::Scenario<Scalar>* scenario;
     const comap::sim::SweepSimulationOptions<Scalar>* options;
     comap::Pose2<Scalar> pose;
     comap::Matrix2<Scalar> covarianceAt(const comap::Vector2<Scalar>& p_robot) const {

@@ -39,7 +39,7 @@ TEST_CASE_TEMPLATE("in experiment 1 both robots see every known mark in every sw
 
 TEST_CASE_TEMPLATE("in all four study scenarios both robots see every known mark and not each other", Scalar, float,
                    double) {
-  const comap::sim::Scenario<Scalar> scenarios[] = {
+  const comap::Scenario<Scalar> scenarios[] = {
       comap::sim::studyExperiment1<Scalar>(), comap::sim::studyExperiment2<Scalar>(),
       comap::sim::studyExperiment3<Scalar>(), comap::sim::studyExperiment4<Scalar>()};
   const comap::sim::SweepSimulationOptions<Scalar> options;
@@ -58,7 +58,7 @@ TEST_CASE_TEMPLATE("in all four study scenarios both robots see every known mark
       }
       // The simulated sweeps detect at least the known marks every time.
       std::mt19937 rng(1);
-      const auto sweeps = comap::sim::simulateSweeps(robot.T_map_robot, comap::sim::allMarks(scenario),
+      const auto sweeps = comap::sim::simulateSweeps(robot.T_map_robot, comap::allMarks(scenario),
                                                      scenario.walls, options, rng);
       for (const auto& sweep : sweeps) CHECK(sweep.size() >= scenario.known.size());
     }

@@ -2,8 +2,8 @@
 /// Comparisons used across the tests.
 #pragma once
 
-#include <comap/angles.hpp>
-#include <comap/pose2.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/pose2.hpp>
 
 #include <cmath>
 

@@ -5,7 +5,7 @@
 /// returns const char*, and doctest then adds two const char* together.)
 #pragma once
 
-#include <comap/result.hpp>
+#include <comap/core/result.hpp>
 
 #include <ostream>
 

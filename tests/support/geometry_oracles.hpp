@@ -3,7 +3,7 @@
 /// 4x4 homogeneous matrices, central finite differences, and per-scalar tolerances.
 #pragma once
 
-#include <comap/types.hpp>
+#include <comap/core/types.hpp>
 
 #include <cmath>
 

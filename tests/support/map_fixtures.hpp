@@ -2,9 +2,9 @@
 /// Well-separated random landmarks, noise-free observations and a numerical Jacobian for tests.
 #pragma once
 
-#include <comap/observation.hpp>
-#include <comap/pose2.hpp>
-#include <comap/types.hpp>
+#include <comap/core/observation.hpp>
+#include <comap/core/pose2.hpp>
+#include <comap/core/types.hpp>
 
 #include "support/random.hpp"
 

@@ -2,10 +2,10 @@
 /// Seeded random poses, points and noise-free observations for property tests.
 #pragma once
 
-#include <comap/angles.hpp>
-#include <comap/correspondence.hpp>
-#include <comap/observation.hpp>
-#include <comap/pose2.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/correspondence.hpp>
+#include <comap/core/observation.hpp>
+#include <comap/core/pose2.hpp>
 
 #include <random>
 #include <vector>

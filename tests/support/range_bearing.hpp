@@ -2,9 +2,9 @@
 /// Correspondences seen by a range-bearing sensor, for solver tests.
 #pragma once
 
-#include <comap/correspondence.hpp>
-#include <comap/observation.hpp>
-#include <comap/pose2.hpp>
+#include <comap/core/correspondence.hpp>
+#include <comap/core/observation.hpp>
+#include <comap/core/pose2.hpp>
 
 #include <cmath>
 #include <random>

@@ -3,11 +3,11 @@
 /// through ValueTraits; no SDK include. Errors name the path and the problem.
 #pragma once
 
-#include <comap/angles.hpp>
-#include <comap/naomark.hpp>
-#include <comap/result.hpp>
-#include <comap/transform_chain.hpp>
-#include <comap/types.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/naomark.hpp>
+#include <comap/core/result.hpp>
+#include <comap/core/transform_chain.hpp>
+#include <comap/core/types.hpp>
 
 #include <array>
 #include <cmath>

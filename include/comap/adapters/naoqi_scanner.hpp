@@ -4,10 +4,10 @@
 #pragma once
 
 #include <comap/adapters/naoqi_convert.hpp>
-#include <comap/naomark.hpp>
-#include <comap/observation.hpp>
-#include <comap/result.hpp>
-#include <comap/sweeps.hpp>
+#include <comap/core/naomark.hpp>
+#include <comap/core/observation.hpp>
+#include <comap/core/result.hpp>
+#include <comap/core/sweeps.hpp>
 
 #include <cmath>
 #include <cstddef>

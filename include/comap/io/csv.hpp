@@ -3,7 +3,7 @@
 /// trimmed fields, RFC 4180 quotes, strict numbers; every error names file:line:column.
 #pragma once
 
-#include <comap/result.hpp>
+#include <comap/core/result.hpp>
 
 #include <charconv>
 #include <cmath>

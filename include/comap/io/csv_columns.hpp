@@ -2,8 +2,8 @@
 /// CsvColumns: a CSV header's column names matched (case-insensitively, in any order) to the names a reader knows.
 #pragma once
 
+#include <comap/core/result.hpp>
 #include <comap/io/csv.hpp>
-#include <comap/result.hpp>
 
 #include <cctype>
 #include <cstddef>

@@ -2,7 +2,7 @@
 /// Writing a text file whole or not at all: into a temporary file beside it, then renamed into place.
 #pragma once
 
-#include <comap/result.hpp>
+#include <comap/core/result.hpp>
 
 #include <cstdio>
 #include <fstream>

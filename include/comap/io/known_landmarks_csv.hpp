@@ -2,10 +2,10 @@
 /// Known-landmark files: `id,x,y` rows (map frame, metres) under a header, read into KnownLandmarks.
 #pragma once
 
+#include <comap/core/known_landmarks.hpp>
+#include <comap/core/result.hpp>
 #include <comap/io/csv.hpp>
 #include <comap/io/csv_columns.hpp>
-#include <comap/known_landmarks.hpp>
-#include <comap/result.hpp>
 
 #include <fstream>
 #include <istream>

@@ -3,13 +3,13 @@
 /// to a stream, a string or a file written whole, and read back with every error at file:line:column.
 #pragma once
 
-#include <comap/angles.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/result.hpp>
 #include <comap/io/csv.hpp>
 #include <comap/io/csv_columns.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/known_landmarks_csv.hpp>
-#include <comap/result.hpp>
-#include <comap/shared_map.hpp>
+#include <comap/map/shared_map.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -4,8 +4,8 @@
 /// lines, every error at file:line:column.
 #pragma once
 
+#include <comap/core/result.hpp>
 #include <comap/io/csv.hpp>
-#include <comap/result.hpp>
 
 #include <algorithm>
 #include <cstddef>

@@ -3,11 +3,11 @@
 /// unknown ones, and score both against the Vicon groundtruth; the noise calibration that feeds it.
 #pragma once
 
-#include <comap/angles.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/range_bearing_noise.hpp>
 #include <comap/io/mrclam.hpp>
 #include <comap/io/mrclam_snapshots.hpp>
-#include <comap/range_bearing_noise.hpp>
-#include <comap/shared_map.hpp>
+#include <comap/map/map_solver.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -270,7 +270,7 @@ inline MrclamEvaluation evaluateMrclam(const MrclamDataset& dataset, const Mrcla
     pose.position_error = difference.norm();
     pose.heading_error = std::abs(wrapAngle(pose.estimate.heading - pose.truth.heading));
     const Matrix2<double> position_covariance = estimate->cov_pose.topLeftCorner<2, 2>();
-    pose.position_mahalanobis_squared = difference.dot(position_covariance.inverse() * difference);
+    pose.position_mahalanobis_squared = mahalanobisSquared(difference, position_covariance);
     if (pose.position_mahalanobis_squared <= chiSquare2Quantile(0.95)) ++inside;
     position_errors.push_back(pose.position_error);
     heading_errors.push_back(pose.heading_error);

@@ -3,9 +3,9 @@
 /// landmarks, each turned into one set of range-bearing sightings with the window's true pose.
 #pragma once
 
-#include <comap/angles.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/pose2.hpp>
 #include <comap/io/mrclam.hpp>
-#include <comap/pose2.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -2,11 +2,11 @@
 /// One robot's observation file: `id,x,y` (robot frame) or `id,range,bearing` rows, optional sigma columns.
 #pragma once
 
+#include <comap/core/observation.hpp>
+#include <comap/core/result.hpp>
 #include <comap/io/csv.hpp>
 #include <comap/io/csv_columns.hpp>
 #include <comap/io/known_landmarks_csv.hpp>
-#include <comap/observation.hpp>
-#include <comap/result.hpp>
 
 #include <algorithm>
 #include <fstream>

@@ -3,12 +3,12 @@
 /// `Robot,name,x,y,heading` rows under a header, with `#` comments; reader and writer.
 #pragma once
 
-#include <comap/angles.hpp>
-#include <comap/geometry.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/geometry.hpp>
+#include <comap/core/result.hpp>
 #include <comap/io/csv.hpp>
 #include <comap/io/file_output.hpp>
-#include <comap/result.hpp>
-#include <comap/sim/scenario.hpp>
+#include <comap/map/scenario.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -24,7 +24,7 @@ namespace comap::io {
 /// Options of readScenarioCsv().
 template <typename Scalar> struct ScenarioCsvOptions {
   /// Height of every mark's centre above the floor [m]: the format has no height column.
-  Scalar mark_height = sim::kStudyMarkHeight<Scalar>;
+  Scalar mark_height = kStudyMarkHeight<Scalar>;
 };
 
 /// @brief Parse a scenario. The first line that is neither blank nor a `#` comment is the header;
@@ -42,7 +42,7 @@ template <typename Scalar> struct ScenarioCsvOptions {
 /// kNonFiniteInput, kInvalidId (id <= 0), kDuplicateId (a landmark id used twice, known or
 /// unknown, or a robot name used twice), kEmptyInput (no header)
 template <typename Scalar>
-Result<sim::Scenario<Scalar>, ParseError> readScenarioCsv(std::istream& in, const std::string& name,
+Result<Scenario<Scalar>, ParseError> readScenarioCsv(std::istream& in, const std::string& name,
                                                           const ScenarioCsvOptions<Scalar>& options = {}) {
   static_assert(comap::detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
   auto table = readCsv(in, name);
@@ -50,7 +50,7 @@ Result<sim::Scenario<Scalar>, ParseError> readScenarioCsv(std::istream& in, cons
   if (table->header.size() == 0 || table->header[0] != "Type") {
     return fieldError(table->header, 0, Error::kMalformedInput, "header must start with 'Type'");
   }
-  sim::Scenario<Scalar> scenario;
+  Scenario<Scalar> scenario;
   scenario.name = name;
   std::set<LandmarkId> ids;
   std::set<std::string> robot_names;
@@ -81,7 +81,7 @@ Result<sim::Scenario<Scalar>, ParseError> readScenarioCsv(std::istream& in, cons
       if (!ids.insert(landmark_id).second) {
         return fieldError(row, 1, Error::kDuplicateId, "landmark id " + row[1] + " is used twice");
       }
-      const sim::SimulatedMark<Scalar> mark{landmark_id, Vector2<Scalar>(*x, *y), options.mark_height};
+      const ScenarioMark<Scalar> mark{landmark_id, Vector2<Scalar>(*x, *y), options.mark_height};
       (type == "KnownLandmark" ? scenario.known : scenario.unknown).push_back(mark);
     } else if (type == "Robot") {
       if (auto count = expectFieldCount(row, 5, "Robot,name,x,y,heading"); !count) return count.error();
@@ -109,7 +109,7 @@ Result<sim::Scenario<Scalar>, ParseError> readScenarioCsv(std::istream& in, cons
 /// (study_exp1.csv -> "study_exp1"), errors name @p path as given.
 /// @return kIoError when it cannot be opened, else as readScenarioCsv()
 template <typename Scalar>
-Result<sim::Scenario<Scalar>, ParseError> readScenarioCsvFile(const std::string& path,
+Result<Scenario<Scalar>, ParseError> readScenarioCsvFile(const std::string& path,
                                                               const ScenarioCsvOptions<Scalar>& options = {}) {
   std::ifstream file(path, std::ios::binary);
   if (!file) return ParseError{Error::kIoError, path, 0, 0, "cannot open file for reading"};
@@ -124,7 +124,7 @@ Result<sim::Scenario<Scalar>, ParseError> readScenarioCsvFile(const std::string&
 /// landmarks and robots in order, numbers in the shortest text that reads back exactly. Mark
 /// heights and the area are not written (the reader sets them from its options and the walls);
 /// robot names are quoted as quoteCsvField() does (a name with a line break cannot be read back).
-template <typename Scalar> void writeScenarioCsv(const sim::Scenario<Scalar>& scenario, std::ostream& out) {
+template <typename Scalar> void writeScenarioCsv(const Scenario<Scalar>& scenario, std::ostream& out) {
   std::ostringstream text;
   const auto number = [](Scalar value) { return shortestNumberText(value); };
   text << "Type,ID,X,Y,Heading\n";
@@ -151,7 +151,7 @@ template <typename Scalar> void writeScenarioCsv(const sim::Scenario<Scalar>& sc
 }
 
 /// @brief writeScenarioCsv() into a string.
-template <typename Scalar> std::string scenarioCsvString(const sim::Scenario<Scalar>& scenario) {
+template <typename Scalar> std::string scenarioCsvString(const Scenario<Scalar>& scenario) {
   std::ostringstream out;
   writeScenarioCsv(scenario, out);
   return out.str();
@@ -159,7 +159,7 @@ template <typename Scalar> std::string scenarioCsvString(const sim::Scenario<Sca
 
 /// @brief writeScenarioCsv() to @p path whole or not at all (writeFileWhole).
 /// @return kIoError when the file cannot be written or renamed into place
-template <typename Scalar> Status writeScenarioCsvFile(const sim::Scenario<Scalar>& scenario, const std::string& path) {
+template <typename Scalar> Status writeScenarioCsvFile(const Scenario<Scalar>& scenario, const std::string& path) {
   return writeFileWhole(path, scenarioCsvString(scenario));
 }
 

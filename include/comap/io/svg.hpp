@@ -3,9 +3,9 @@
 /// map-to-picture transform, a document builder and a label placer.
 #pragma once
 
-#include <comap/angles.hpp>
+#include <comap/core/angles.hpp>
 
-#include <comap/result.hpp>
+#include <comap/core/result.hpp>
 
 #include <algorithm>
 #include <array>

@@ -3,11 +3,12 @@
 /// colours with a colour legend, missing values grey, optionally walls, landmarks and robots on top.
 #pragma once
 
-#include <comap/geometry.hpp>
+#include <comap/core/geometry.hpp>
+#include <comap/core/grid.hpp>
+#include <comap/core/result.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/svg.hpp>
 #include <comap/io/svg_map.hpp>
-#include <comap/result.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -17,24 +18,6 @@
 #include <vector>
 
 namespace comap::io {
-
-/// @brief Values on a regular grid of map cells. Cell (column, row) covers
-/// [x0 + column dx, x0 + (column + 1) dx] x [y0 + row dy, y0 + (row + 1) dy], (x0, y0) = min_corner,
-/// (dx, dy) = cell_size; row 0 is the lowest y. values[row * columns + column]; NaN: no value
-/// (e.g. not localizable there), drawn grey.
-template <typename Scalar> struct HeatMapGrid {
-  Vector2<Scalar> min_corner = Vector2<Scalar>::Zero();  ///< lower-left corner of cell (0, 0) [m]
-  Vector2<Scalar> cell_size = Vector2<Scalar>::Ones();   ///< (dx, dy) > 0 [m]
-  int columns = 0;
-  int rows = 0;
-  std::vector<Scalar> values;
-
-  /// Centre of cell (column, row) in the map frame [m]: where a planner evaluates it.
-  Vector2<Scalar> cellCentre(int column, int row) const {
-    return {min_corner.x() + (Scalar(column) + Scalar(0.5)) * cell_size.x(),
-            min_corner.y() + (Scalar(row) + Scalar(0.5)) * cell_size.y()};
-  }
-};
 
 /// What to draw over the heat map.
 template <typename Scalar> struct HeatMapOverlay {
@@ -72,7 +55,7 @@ inline constexpr const char* kHeatMapMissingColour = "#a0a0a0";
 /// non-finite cell size, or values.size() != columns * rows) or kNonFiniteInput (an infinite
 /// value, a non-finite corner or overlay coordinate)
 template <typename Scalar>
-Result<std::string> heatMapSvgString(const HeatMapGrid<Scalar>& grid, const HeatMapOverlay<Scalar>& overlay = {},
+Result<std::string> heatMapSvgString(const Grid2<Scalar>& grid, const HeatMapOverlay<Scalar>& overlay = {},
                                      const HeatMapOptions& options = {}) {
   if (grid.columns <= 0 || grid.rows <= 0) return Error::kEmptyInput;
   const double dx = double(grid.cell_size.x()), dy = double(grid.cell_size.y());
@@ -246,7 +229,7 @@ Result<std::string> heatMapSvgString(const HeatMapGrid<Scalar>& grid, const Heat
 
 /// @brief heatMapSvgString() to @p out; nothing is written on error.
 template <typename Scalar>
-Status writeHeatMapSvg(const HeatMapGrid<Scalar>& grid, std::ostream& out, const HeatMapOverlay<Scalar>& overlay = {},
+Status writeHeatMapSvg(const Grid2<Scalar>& grid, std::ostream& out, const HeatMapOverlay<Scalar>& overlay = {},
                        const HeatMapOptions& options = {}) {
   const Result<std::string> svg = heatMapSvgString(grid, overlay, options);
   if (!svg) return svg.error();
@@ -257,7 +240,7 @@ Status writeHeatMapSvg(const HeatMapGrid<Scalar>& grid, std::ostream& out, const
 /// @brief heatMapSvgString() to @p path whole or not at all (writeFileWhole); nothing on error.
 /// @return the errors of heatMapSvgString(), or kIoError
 template <typename Scalar>
-Status writeHeatMapSvgFile(const HeatMapGrid<Scalar>& grid, const std::string& path,
+Status writeHeatMapSvgFile(const Grid2<Scalar>& grid, const std::string& path,
                            const HeatMapOverlay<Scalar>& overlay = {}, const HeatMapOptions& options = {}) {
   const Result<std::string> svg = heatMapSvgString(grid, overlay, options);
   if (!svg) return svg.error();

@@ -2,11 +2,11 @@
 /// SVG picture of a shared map: area, walls, landmarks, robots, 95 % ellipses, legend and scale.
 #pragma once
 
-#include <comap/geometry.hpp>
+#include <comap/core/geometry.hpp>
+#include <comap/core/result.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/svg.hpp>
-#include <comap/result.hpp>
-#include <comap/shared_map.hpp>
+#include <comap/map/shared_map.hpp>
 
 #include <cmath>
 #include <ostream>

@@ -3,11 +3,11 @@
 /// bins' robust statistics, and the fitted bias +- sigma_r(r) and 95 % band.
 #pragma once
 
-#include <comap/angles.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/range_bearing_noise.hpp>
+#include <comap/core/result.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/svg.hpp>
-#include <comap/range_bearing_noise.hpp>
-#include <comap/result.hpp>
 
 #include <algorithm>
 #include <cmath>

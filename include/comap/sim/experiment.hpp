@@ -3,8 +3,8 @@
 /// scored by the study's mean absolute errors (Romero Salas 2017, Table 8).
 #pragma once
 
-#include <comap/angles.hpp>
-#include <comap/shared_map.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/map/map_solver.hpp>
 #include <comap/sim/pipeline.hpp>
 #include <comap/sim/scenario.hpp>
 
@@ -107,7 +107,7 @@ Result<std::vector<MappingErrors>> runExperiment(const Scenario<Scalar>& scenari
   if (options.trials <= 0 || options.solvers.empty() || scenario.robots.empty()) return Error::kEmptyInput;
   std::mt19937 rng(options.seed);
   std::vector<detail::ErrorSums> sums(options.solvers.size());
-  const std::vector<SimulatedMark<Scalar>> marks = allMarks(scenario);
+  const std::vector<ScenarioMark<Scalar>> marks = allMarks(scenario);
   for (int trial = 0; trial < options.trials; ++trial) {
     SharedMap<Scalar> map;
     for (const auto& mark : scenario.known) {

@@ -4,13 +4,14 @@
 /// with NAOqi's detectability limits (apparent size, tilt), occlusion, noise and misreads.
 #pragma once
 
-#include <comap/angles.hpp>
-#include <comap/angular_size.hpp>
-#include <comap/geometry.hpp>
-#include <comap/naomark.hpp>
-#include <comap/pose2.hpp>
-#include <comap/transform_chain.hpp>
-#include <comap/types.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/angular_size.hpp>
+#include <comap/core/geometry.hpp>
+#include <comap/core/naomark.hpp>
+#include <comap/core/pose2.hpp>
+#include <comap/core/transform_chain.hpp>
+#include <comap/core/types.hpp>
+#include <comap/map/scenario.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -64,14 +65,6 @@ Isometry3<Scalar> cameraInRobot(const NaoCamera<Scalar>& camera, Scalar head_yaw
   T_head_camera.linear() = from3DRotation(Scalar(0), camera.camera_tilt, Scalar(0));
   return T_robot_head * T_head_camera;
 }
-
-/// A printed mark fixed in the map: centre at (x, y) [m] and height above the floor [m]. Its
-/// facing is not stored: markFacing() derives it from the walls (see there).
-template <typename Scalar> struct SimulatedMark {
-  LandmarkId id = 0;
-  Vector2<Scalar> p_map = Vector2<Scalar>::Zero();
-  Scalar height = Scalar(0.10);
-};
 
 /// When ALLandMarkDetection finds a Naomark (NAOqi 2.x ALLandMarkDetection docs): apparent diameter
 /// 14 to 160 px at QVGA (about 0.035 to 0.40 rad) and a tilt of at most 60 deg between the mark's
@@ -241,7 +234,7 @@ template <typename Scalar> bool insideImage(const NaoCamera<Scalar>& camera, con
 /// camera), and the 2-D line of sight from the camera to the mark crossing no wall
 /// (lineOfSightClear, skipping walls the mark lies on). Deterministic, so a planner can use it.
 template <typename Scalar>
-MarkSighting<Scalar> sightMark(const Pose2<Scalar>& T_map_robot, const SimulatedMark<Scalar>& mark,
+MarkSighting<Scalar> sightMark(const Pose2<Scalar>& T_map_robot, const ScenarioMark<Scalar>& mark,
                                const std::vector<Segment2<Scalar>>& walls, const SweepSimulationOptions<Scalar>& options) {
   MarkSighting<Scalar> sighting;
   const Vector2<Scalar> p_robot = T_map_robot.inverse() * mark.p_map;
@@ -284,18 +277,18 @@ MarkSighting<Scalar> sightMark(const Pose2<Scalar>& T_map_robot, const Simulated
 
 /// @brief sightMark(...).visibility == Visibility::kVisible.
 template <typename Scalar>
-bool canSee(const Pose2<Scalar>& T_map_robot, const SimulatedMark<Scalar>& mark,
+bool canSee(const Pose2<Scalar>& T_map_robot, const ScenarioMark<Scalar>& mark,
             const std::vector<Segment2<Scalar>>& walls, const SweepSimulationOptions<Scalar>& options) {
   return sightMark(T_map_robot, mark, walls, options).visibility == Visibility::kVisible;
 }
 
 /// @brief The marks canSee() finds from T_map_robot, in the given order.
 template <typename Scalar>
-std::vector<SimulatedMark<Scalar>> visibleMarks(const Pose2<Scalar>& T_map_robot,
-                                                const std::vector<SimulatedMark<Scalar>>& marks,
+std::vector<ScenarioMark<Scalar>> visibleMarks(const Pose2<Scalar>& T_map_robot,
+                                                const std::vector<ScenarioMark<Scalar>>& marks,
                                                 const std::vector<Segment2<Scalar>>& walls,
                                                 const SweepSimulationOptions<Scalar>& options) {
-  std::vector<SimulatedMark<Scalar>> visible;
+  std::vector<ScenarioMark<Scalar>> visible;
   for (const auto& mark : marks) {
     if (canSee(T_map_robot, mark, walls, options)) visible.push_back(mark);
   }
@@ -313,7 +306,7 @@ std::vector<SimulatedMark<Scalar>> visibleMarks(const Pose2<Scalar>& T_map_robot
 /// @return one vector of detections per sweep (max(num_sweeps, 0) of them), in mark order
 template <typename Scalar>
 std::vector<std::vector<MarkDetection<Scalar>>> simulateSweeps(const Pose2<Scalar>& T_map_robot,
-                                                               const std::vector<SimulatedMark<Scalar>>& marks,
+                                                               const std::vector<ScenarioMark<Scalar>>& marks,
                                                                const std::vector<Segment2<Scalar>>& walls,
                                                                const SweepSimulationOptions<Scalar>& options,
                                                                std::mt19937& rng) {
@@ -357,7 +350,7 @@ std::vector<std::vector<MarkDetection<Scalar>>> simulateSweeps(const Pose2<Scala
 /// @brief simulateSweeps() in an open area (no walls).
 template <typename Scalar>
 std::vector<std::vector<MarkDetection<Scalar>>> simulateSweeps(const Pose2<Scalar>& T_map_robot,
-                                                               const std::vector<SimulatedMark<Scalar>>& marks,
+                                                               const std::vector<ScenarioMark<Scalar>>& marks,
                                                                const SweepSimulationOptions<Scalar>& options,
                                                                std::mt19937& rng) {
   return simulateSweeps(T_map_robot, marks, std::vector<Segment2<Scalar>>{}, options, rng);

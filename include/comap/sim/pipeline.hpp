@@ -2,13 +2,13 @@
 /// The study's sensing pipeline on simulated data: sweeps -> Naomark observations -> fused sweeps.
 #pragma once
 
-#include <comap/geometry.hpp>
-#include <comap/naomark.hpp>
-#include <comap/observation.hpp>
-#include <comap/shared_map.hpp>
+#include <comap/core/geometry.hpp>
+#include <comap/core/naomark.hpp>
+#include <comap/core/observation.hpp>
+#include <comap/core/sweeps.hpp>
+#include <comap/map/map_solver.hpp>
 #include <comap/sim/nao_sensor.hpp>
 #include <comap/sim/scenario.hpp>
-#include <comap/sweeps.hpp>
 
 #include <random>
 #include <vector>
@@ -21,7 +21,7 @@ namespace comap::sim {
 /// @return the fused marks, empty when the robot saw none
 template <typename Scalar>
 std::vector<FusedObservation<Scalar>> observeBySweeps(const Pose2<Scalar>& T_map_robot,
-                                                      const std::vector<SimulatedMark<Scalar>>& marks,
+                                                      const std::vector<ScenarioMark<Scalar>>& marks,
                                                       const std::vector<Segment2<Scalar>>& walls,
                                                       const SweepSimulationOptions<Scalar>& options,
                                                       std::mt19937& rng,
@@ -41,7 +41,7 @@ std::vector<FusedObservation<Scalar>> observeBySweeps(const Pose2<Scalar>& T_map
 /// @brief observeBySweeps() in an open area (no walls).
 template <typename Scalar>
 std::vector<FusedObservation<Scalar>> observeBySweeps(const Pose2<Scalar>& T_map_robot,
-                                                      const std::vector<SimulatedMark<Scalar>>& marks,
+                                                      const std::vector<ScenarioMark<Scalar>>& marks,
                                                       const SweepSimulationOptions<Scalar>& options,
                                                       std::mt19937& rng,
                                                       const SweepFusionOptions& fusion = {}) {
@@ -60,7 +60,7 @@ Result<SharedMap<Scalar>> mapScenario(const Scenario<Scalar>& scenario, const Sw
   for (const auto& mark : scenario.known) {
     if (const Status added = map.addKnownLandmark(mark.id, mark.p_map); !added) return added.error();
   }
-  const std::vector<SimulatedMark<Scalar>> all_marks = allMarks(scenario);
+  const std::vector<ScenarioMark<Scalar>> all_marks = allMarks(scenario);
   for (const auto& robot : scenario.robots) {
     const auto fused = observeBySweeps(robot.T_map_robot, all_marks, scenario.walls, options, rng);
     if (const Status added = map.addRobot(robot.name, observationsOf(fused)); !added) return added.error();

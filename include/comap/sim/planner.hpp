@@ -3,14 +3,14 @@
 /// see (the simulator's field of view, range window, tilt limit and walls), over a grid of positions.
 #pragma once
 
-#include <comap/angles.hpp>
-#include <comap/correspondence.hpp>
-#include <comap/crlb.hpp>
-#include <comap/geometry.hpp>
-#include <comap/io/svg_heat_map.hpp>
-#include <comap/naomark.hpp>
-#include <comap/pose_estimate.hpp>
-#include <comap/result.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/core/correspondence.hpp>
+#include <comap/core/crlb.hpp>
+#include <comap/core/geometry.hpp>
+#include <comap/core/grid.hpp>
+#include <comap/core/naomark.hpp>
+#include <comap/core/pose_estimate.hpp>
+#include <comap/core/result.hpp>
 #include <comap/sim/nao_sensor.hpp>
 #include <comap/sim/scenario.hpp>
 
@@ -29,7 +29,7 @@ namespace comap::sim {
 /// @return kTooFewLandmarks (fewer than 2 known marks visible), kNonFiniteInput, kEmptyInput (no
 /// sweeps), or kDegenerateGeometry (singular information: the visible marks coincide as seen from the robot)
 template <typename Scalar>
-Result<Matrix3<Scalar>> predictSweepCovariance(const Pose2<Scalar>& T_map_robot, const std::vector<SimulatedMark<Scalar>>& known,
+Result<Matrix3<Scalar>> predictSweepCovariance(const Pose2<Scalar>& T_map_robot, const std::vector<ScenarioMark<Scalar>>& known,
                                                const std::vector<Segment2<Scalar>>& walls,
                                                const SweepSimulationOptions<Scalar>& options) {
   if (!T_map_robot.isFinite()) return Error::kNonFiniteInput;
@@ -53,7 +53,7 @@ Result<Matrix3<Scalar>> predictSweepCovariance(const Pose2<Scalar>& T_map_robot,
 /// @brief sqrt(trace of the position block) of predictSweepCovariance(): the predicted RMS
 /// position error [m].
 template <typename Scalar>
-Result<Scalar> predictPositionSigma(const Pose2<Scalar>& T_map_robot, const std::vector<SimulatedMark<Scalar>>& known,
+Result<Scalar> predictPositionSigma(const Pose2<Scalar>& T_map_robot, const std::vector<ScenarioMark<Scalar>>& known,
                                     const std::vector<Segment2<Scalar>>& walls, const SweepSimulationOptions<Scalar>& options) {
   const auto covariance = predictSweepCovariance(T_map_robot, known, walls, options);
   if (!covariance) return covariance.error();
@@ -79,7 +79,7 @@ template <typename Scalar> struct LayoutPlanOptions {
 /// @return kInvalidGrid for a cell size that is not positive or a grid above kMaxPlanCells,
 /// kEmptyInput for nothing to span
 template <typename Scalar>
-Result<io::HeatMapGrid<Scalar>> planLayout(const Scenario<Scalar>& scenario, const LayoutPlanOptions<Scalar>& options = {}) {
+Result<Grid2<Scalar>> planLayout(const Scenario<Scalar>& scenario, const LayoutPlanOptions<Scalar>& options = {}) {
   if (!(options.cell_size > Scalar(0)) || !std::isfinite(static_cast<double>(options.cell_size))) return Error::kInvalidGrid;
   Vector2<Scalar> low = Vector2<Scalar>::Constant(std::numeric_limits<Scalar>::infinity());
   Vector2<Scalar> high = -low;
@@ -94,7 +94,7 @@ Result<io::HeatMapGrid<Scalar>> planLayout(const Scenario<Scalar>& scenario, con
     for (const auto& robot : scenario.robots) extend(robot.T_map_robot.translation());
   }
   if (!(high.x() > low.x()) || !(high.y() > low.y())) return Error::kEmptyInput;
-  io::HeatMapGrid<Scalar> grid;
+  Grid2<Scalar> grid;
   grid.min_corner = low;
   grid.cell_size = Vector2<Scalar>::Constant(options.cell_size);
   const double columns = std::ceil(static_cast<double>((high.x() - low.x()) / options.cell_size));
@@ -113,7 +113,7 @@ Result<io::HeatMapGrid<Scalar>> planLayout(const Scenario<Scalar>& scenario, con
       if (!clear) continue;
       const auto sigma = predictPositionSigma(Pose2<Scalar>{centre.x(), centre.y(), options.heading}, scenario.known,
                                               scenario.walls, options.sensing);
-      if (sigma) grid.values[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid.columns) + static_cast<std::size_t>(column)] = *sigma;
+      if (sigma) grid.at(column, row) = *sigma;
     }
   }
   return grid;

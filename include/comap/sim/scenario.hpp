@@ -1,44 +1,15 @@
 /// @file
-/// A scenario: known and unknown marks, the robots' true poses, the walls and the area; the
-/// study's four experiments.
+/// The study's room and its four experiments as scenarios.
 #pragma once
 
-#include <comap/geometry.hpp>
-#include <comap/pose2.hpp>
-#include <comap/sim/nao_sensor.hpp>
+#include <comap/core/geometry.hpp>
+#include <comap/core/pose2.hpp>
+#include <comap/map/scenario.hpp>
 
 #include <string>
 #include <vector>
 
 namespace comap::sim {
-
-/// A robot's name and true pose in the map.
-template <typename Scalar> struct SimulatedRobot {
-  std::string name;
-  Pose2<Scalar> T_map_robot;
-};
-
-/// Everything a simulated mapping run needs to know about the world.
-template <typename Scalar> struct Scenario {
-  std::string name;
-  std::vector<SimulatedMark<Scalar>> known;    ///< marks whose map position the robots are given
-  std::vector<SimulatedMark<Scalar>> unknown;  ///< marks the robots must place
-  std::vector<SimulatedRobot<Scalar>> robots;
-  std::vector<Segment2<Scalar>> walls;         ///< full-height walls that block the line of sight
-  /// The mapped area; the study scenarios and the CSV reader set areaFromWalls(walls) (the largest
-  /// loop of walls joined end to end, i.e. the outer walls). Empty: no area known.
-  Polygon2<Scalar> area;
-};
-
-/// @brief The known marks, then the unknown ones: every mark a robot can detect.
-template <typename Scalar> std::vector<SimulatedMark<Scalar>> allMarks(const Scenario<Scalar>& scenario) {
-  std::vector<SimulatedMark<Scalar>> marks = scenario.known;
-  marks.insert(marks.end(), scenario.unknown.begin(), scenario.unknown.end());
-  return marks;
-}
-
-/// Height of the study scenarios' mark centres above the floor [m] (see studyExperiment1()).
-template <typename Scalar> inline constexpr Scalar kStudyMarkHeight = Scalar(0.35);
 
 /// @brief The study's room: the 2.40 m square's outer walls (origin bottom-left, counter-clockwise)
 /// and the dividing wall between the robots, x 1.16 to 1.23, y 0 to 1.0, as its three exposed
@@ -53,11 +24,11 @@ template <typename Scalar> std::vector<Segment2<Scalar>> studyWalls() {
 }
 
 namespace detail {
-template <typename Scalar> SimulatedMark<Scalar> studyMark(LandmarkId id, double x, double y) {
-  return SimulatedMark<Scalar>{id, Vector2<Scalar>(Scalar(x), Scalar(y)), kStudyMarkHeight<Scalar>};
+template <typename Scalar> ScenarioMark<Scalar> studyMark(LandmarkId id, double x, double y) {
+  return ScenarioMark<Scalar>{id, Vector2<Scalar>(Scalar(x), Scalar(y)), kStudyMarkHeight<Scalar>};
 }
-template <typename Scalar> SimulatedRobot<Scalar> studyRobot(const char* name, double x, double y, double heading) {
-  return SimulatedRobot<Scalar>{name, Pose2<Scalar>{Scalar(x), Scalar(y), Scalar(heading)}};
+template <typename Scalar> ScenarioRobot<Scalar> studyRobot(const char* name, double x, double y, double heading) {
+  return ScenarioRobot<Scalar>{name, Pose2<Scalar>{Scalar(x), Scalar(y), Scalar(heading)}};
 }
 template <typename Scalar> Scenario<Scalar> studyRoom(const char* name) {
   Scenario<Scalar> scenario;

@@ -1,0 +1,55 @@
+/// @file
+/// Fusing independent estimates of one map point by information weighting, safe from overflow and
+/// underflow at any covariance scale (the Mahalanobis gate is measurement.hpp's).
+#pragma once
+
+#include <comap/core/measurement.hpp>
+#include <comap/core/pose_estimate.hpp>
+#include <comap/core/projection.hpp>
+#include <comap/core/types.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace comap {
+
+/// @brief The information-weighted mean of independent placements (p_k, C_k) of one landmark,
+/// C = (sum_k C_k^-1)^-1, p = C sum_k C_k^-1 p_k, with every C_k divided by the smallest
+/// max|C_ij| first and each C_k^-1 from informationOf() (measurement.hpp: a variance rounding
+/// cannot resolve gets no information). Non-finite placements are
+/// left out; on a zero scale or a sum of information that is not positive definite, the finite
+/// placement with the smallest trace stands alone (the first placement when none is finite).
+/// @p placements must not be empty.
+template <typename Scalar> MappedLandmark<Scalar> fuseMapped(const std::vector<MappedLandmark<Scalar>>& placements) {
+  const auto finite = [](const MappedLandmark<Scalar>& placement) {
+    return placement.p_map.allFinite() && placement.covariance.allFinite();
+  };
+  const MappedLandmark<Scalar>* most_certain = nullptr;
+  Scalar scale = std::numeric_limits<Scalar>::infinity();
+  for (const auto& placement : placements) {
+    if (!finite(placement)) continue;
+    if (most_certain == nullptr || placement.covariance.trace() < most_certain->covariance.trace()) most_certain = &placement;
+    scale = std::min(scale, placement.covariance.cwiseAbs().maxCoeff());
+  }
+  if (most_certain == nullptr) return placements.front();
+  if (!(scale > Scalar(0))) return *most_certain;
+  Matrix2<Scalar> information = Matrix2<Scalar>::Zero();
+  Vector2<Scalar> weighted = Vector2<Scalar>::Zero();
+  for (const auto& placement : placements) {
+    if (!finite(placement)) continue;
+    const Matrix2<Scalar> placement_information = informationOf<Scalar>(placement.covariance / scale);
+    information += placement_information;
+    weighted += placement_information * placement.p_map;
+  }
+  const Matrix2<Scalar> scaled_covariance = covarianceFromInformation(information);
+  MappedLandmark<Scalar> fused;
+  fused.id = placements.front().id;
+  fused.p_map = scaled_covariance * weighted;
+  fused.covariance = scaled_covariance * scale;
+  if (!fused.p_map.allFinite() || !fused.covariance.allFinite()) return *most_certain;
+  return fused;
+}
+
+}  // namespace comap

@@ -1,0 +1,176 @@
+/// @file
+/// The measurement primitive every estimator calls: the residual of a landmark observation against
+/// a pose and a point, its Jacobians, and its whitening through a scale-safe square root of the
+/// covariance (no other code in comap inverts a 2x2 covariance).
+#pragma once
+
+#include <comap/core/pose2.hpp>
+#include <comap/core/types.hpp>
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+namespace comap {
+
+/// The symmetric eigendecomposition of a 2x2 covariance Sigma = V diag(variances) V^T, with the
+/// rounding error each variance carries from its computation.
+template <typename Scalar> struct Eigen2 {
+  Vector2<Scalar> variances = Vector2<Scalar>::Zero();  ///< ascending
+  Matrix2<Scalar> axes = Matrix2<Scalar>::Identity();    ///< V: a rotation, one unit eigenvector per column
+  Vector2<Scalar> rounding = Vector2<Scalar>::Zero();    ///< a bound on each variance's rounding error
+};
+
+/// @brief The eigendecomposition of the symmetric 2x2 [a b; b d] by one Jacobi rotation (Golub and
+/// Van Loan, "Matrix Computations", 4th ed., Algorithm 8.5.1): zeta = (d - a) / (2 b),
+/// t = sign(zeta) / (|zeta| + sqrt(1 + zeta^2)), c = 1 / sqrt(1 + t^2), s = t c, variances
+/// a - t b and d + t b along (c, -s) and (s, c). Each variance has a relative rounding error of a
+/// few eps of |a| + |t b| (resp. |d| + |t b|), so that a diagonal matrix keeps its entries exactly
+/// at any condition, where the shifted closed form loses the smaller one. @p covariance must be
+/// finite and of moderate scale (divide it by its largest entry first).
+template <typename Scalar> Eigen2<Scalar> eigen2(const Matrix2<Scalar>& covariance) {
+  const Scalar a = covariance(0, 0), d = covariance(1, 1);
+  const Scalar b = Scalar(0.5) * covariance(0, 1) + Scalar(0.5) * covariance(1, 0);
+  Scalar t = Scalar(0);
+  if (b != Scalar(0)) {
+    const Scalar zeta = (d - a) / (Scalar(2) * b);
+    t = (zeta >= Scalar(0) ? Scalar(1) : Scalar(-1)) / (std::abs(zeta) + std::hypot(Scalar(1), zeta));
+  }
+  const Scalar c = Scalar(1) / std::hypot(Scalar(1), t);
+  const Scalar s = t * c;
+  constexpr Scalar kRounding = Scalar(8) * std::numeric_limits<Scalar>::epsilon();
+  Eigen2<Scalar> eigen;
+  eigen.variances << a - t * b, d + t * b;
+  eigen.rounding << kRounding * (std::abs(a) + std::abs(t * b)), kRounding * (std::abs(d) + std::abs(t * b));
+  eigen.axes << c, s, -s, c;
+  if (eigen.variances(0) > eigen.variances(1)) {  // ascending, and still a rotation
+    std::swap(eigen.variances(0), eigen.variances(1));
+    std::swap(eigen.rounding(0), eigen.rounding(1));
+    eigen.axes << s, -c, c, s;
+  }
+  return eigen;
+}
+
+/// @brief A square root of the information of a 2x2 covariance: A with A^T A = Sigma^-1, from
+/// eigen2() of Sigma / s, s = max |Sigma_ij|: A = diag(1 / sqrt(lambda_k)) V^T / sqrt(s), a
+/// rotation and a scaling (det A > 0), so that Sigma of any scale (1e-300 to 1e300) neither
+/// underflows nor overflows. A variance that does not exceed its own rounding error (eigen2: a
+/// few eps of the entries it came from; negative ones included) gets no information (its row of A
+/// is 0): A never claims more than Sigma holds. A diagonal Sigma keeps every variance at any
+/// condition; a rotated one whose small variance drowns in the large one's rounding (condition
+/// above about 1 / (8 eps): 1e6 in float, 5e14 in double) leaves a gate blind along it. A
+/// non-finite or zero Sigma gives A = 0. The whitened residual A e has the squared norm
+/// e^T Sigma^-1 e.
+template <typename Scalar> Matrix2<Scalar> informationSqrt(const Matrix2<Scalar>& covariance) {
+  if (!covariance.allFinite()) return Matrix2<Scalar>::Zero();
+  const Scalar scale = covariance.cwiseAbs().maxCoeff();
+  if (!(scale > Scalar(0))) return Matrix2<Scalar>::Zero();
+  const Eigen2<Scalar> eigen = eigen2<Scalar>(covariance / scale);
+  const Scalar root_scale = std::sqrt(scale);
+  Matrix2<Scalar> root = Matrix2<Scalar>::Zero();
+  for (int k = 0; k < 2; ++k) {
+    const Scalar variance = eigen.variances(k);
+    if (variance > eigen.rounding(k)) root.row(k) = eigen.axes.col(k).transpose() / (std::sqrt(variance) * root_scale);
+  }
+  return root;
+}
+
+/// @brief A square root of a 2x2 covariance, S with S S^T = Sigma: S = V diag(sqrt(lambda_k))
+/// sqrt(s) from eigen2() of Sigma / s (s = max |Sigma_ij|; negative rounding variances count as
+/// 0; det S >= 0). Where informationSqrt() resolves every direction, S = A^-1: whitening by A and mapping back
+/// by S (Area's Mahalanobis geometry). A non-finite or zero Sigma gives S = 0.
+template <typename Scalar> Matrix2<Scalar> covarianceSqrt(const Matrix2<Scalar>& covariance) {
+  if (!covariance.allFinite()) return Matrix2<Scalar>::Zero();
+  const Scalar scale = covariance.cwiseAbs().maxCoeff();
+  if (!(scale > Scalar(0))) return Matrix2<Scalar>::Zero();
+  const Eigen2<Scalar> eigen = eigen2<Scalar>(covariance / scale);
+  const Vector2<Scalar> deviations = eigen.variances.cwiseMax(Scalar(0)).cwiseSqrt() * std::sqrt(scale);
+  return eigen.axes * deviations.asDiagonal();
+}
+
+/// @brief The information Sigma^-1 = A^T A of informationSqrt() (directions rounding cannot
+/// resolve get none; a non-finite or zero Sigma gives 0).
+template <typename Scalar> Matrix2<Scalar> informationOf(const Matrix2<Scalar>& covariance) {
+  const Matrix2<Scalar> root = informationSqrt(covariance);
+  return root.transpose() * root;
+}
+
+/// @brief d^2 = e^T Sigma^-1 e = |A e|^2 with A = informationSqrt(Sigma / s) and e / sqrt(s)
+/// (s = max |Sigma_ij|), so that neither a tiny or huge Sigma nor a large e overflows. Never NaN: a
+/// non-finite Sigma (no information) gives 0, whatever e is; a zero Sigma gives 0 for e = 0 and
+/// +inf otherwise; an e that overflows gives +inf.
+template <typename Scalar> Scalar mahalanobisSquared(const Vector2<Scalar>& difference, const Matrix2<Scalar>& covariance) {
+  constexpr Scalar kInfinity = std::numeric_limits<Scalar>::infinity();
+  if (!covariance.allFinite()) return Scalar(0);
+  const Scalar scale = covariance.cwiseAbs().maxCoeff();
+  if (!(scale > Scalar(0))) return difference.isZero(Scalar(0)) ? Scalar(0) : kInfinity;
+  const Vector2<Scalar> whitened = informationSqrt<Scalar>(covariance / scale) * (difference / std::sqrt(scale));
+  const Scalar d2 = whitened.squaredNorm();
+  return std::isnan(d2) ? kInfinity : d2;
+}
+
+/// @brief The residual of the landmark observation model l = R^T (p - t) + n, n ~ N(0, Sigma),
+/// of a robot at pose (t, heading) that sees the map point p at l in its frame, and its Jacobians
+/// (notes/estimation.md, section 3.3). Everything else (the Fisher information, the gates, the
+/// projection of a point and its covariance, the joint problem) is built from these.
+template <typename Scalar> struct PointResidual {
+  Vector2<Scalar> error = Vector2<Scalar>::Zero();      ///< e = R^T (p - t) - l [m], robot frame
+  Vector2<Scalar> predicted = Vector2<Scalar>::Zero();  ///< q = R^T (p - t): p as the pose predicts it
+  /// de / d(t_x, t_y, heading) = [-R^T | -S q], S = [0 -1; 1 0] (so -S q = (q_y, -q_x))
+  Eigen::Matrix<Scalar, 2, 3> d_pose = Eigen::Matrix<Scalar, 2, 3>::Zero();
+  Matrix2<Scalar> d_point = Matrix2<Scalar>::Zero();    ///< de / dp = R^T
+};
+
+/// @brief PointResidual of a robot at @p T_map_robot that sees the map point @p p_map at
+/// @p p_robot.
+template <typename Scalar>
+PointResidual<Scalar> pointResidual(const Pose2<Scalar>& T_map_robot, const Vector2<Scalar>& p_map,
+                                    const Vector2<Scalar>& p_robot) {
+  const Scalar c = std::cos(T_map_robot.heading);
+  const Scalar s = std::sin(T_map_robot.heading);
+  PointResidual<Scalar> residual;
+  residual.d_point << c, s, -s, c;  // R^T
+  residual.predicted = residual.d_point * (p_map - T_map_robot.translation());
+  residual.error = residual.predicted - p_robot;
+  residual.d_pose.template leftCols<2>() = -residual.d_point;
+  residual.d_pose.col(2) = Vector2<Scalar>(residual.predicted.y(), -residual.predicted.x());
+  return residual;
+}
+
+/// @brief The covariance of PointResidual::error: Sigma = cov_robot + R^T cov_map R, the
+/// observation's noise and the map point's own uncertainty seen from the robot (cov_map zero for
+/// a surveyed landmark or when p is a variable of the problem).
+template <typename Scalar>
+Matrix2<Scalar> pointResidualCovariance(const Pose2<Scalar>& T_map_robot, const Matrix2<Scalar>& cov_robot,
+                                        const Matrix2<Scalar>& cov_map) {
+  if (cov_map.isZero(Scalar(0))) return cov_robot;
+  const Matrix2<Scalar> rotation = T_map_robot.rotation();
+  return cov_robot + rotation.transpose() * cov_map * rotation;
+}
+
+/// A PointResidual whitened by a square root A of its information: z = A e, with Jacobians A J.
+/// |z|^2 is the squared Mahalanobis residual; sums of d_pose^T d_pose are Fisher information.
+template <typename Scalar> struct WhitenedResidual {
+  Vector2<Scalar> z = Vector2<Scalar>::Zero();
+  Eigen::Matrix<Scalar, 2, 3> d_pose = Eigen::Matrix<Scalar, 2, 3>::Zero();
+  Matrix2<Scalar> d_point = Matrix2<Scalar>::Zero();
+};
+
+/// @brief @p residual whitened by @p sqrt_information (informationSqrt() of its covariance).
+template <typename Scalar>
+WhitenedResidual<Scalar> whiten(const PointResidual<Scalar>& residual, const Matrix2<Scalar>& sqrt_information) {
+  return {sqrt_information * residual.error, sqrt_information * residual.d_pose, sqrt_information * residual.d_point};
+}
+
+/// @brief The whitened residual of an observation at @p p_robot (covariance @p cov_robot) of the
+/// map point @p p_map (covariance @p cov_map) from @p T_map_robot: whiten(pointResidual(),
+/// informationSqrt(pointResidualCovariance())).
+template <typename Scalar>
+WhitenedResidual<Scalar> whitenedPointResidual(const Pose2<Scalar>& T_map_robot, const Vector2<Scalar>& p_map,
+                                               const Vector2<Scalar>& p_robot, const Matrix2<Scalar>& cov_robot,
+                                               const Matrix2<Scalar>& cov_map) {
+  return whiten(pointResidual(T_map_robot, p_map, p_robot),
+                informationSqrt(pointResidualCovariance(T_map_robot, cov_robot, cov_map)));
+}
+
+}  // namespace comap

@@ -1,0 +1,78 @@
+/// @file
+/// Observation: the one currency between sensors and estimators (id, robot-frame point, covariance).
+#pragma once
+
+#include <comap/core/result.hpp>
+#include <comap/core/types.hpp>
+
+#include <cmath>
+#include <limits>
+
+namespace comap {
+
+/// A landmark seen by a robot: its id, its position in the robot frame (x forward, y left) [m] and
+/// the 2x2 covariance of that position [m^2]. Naomarks, range-bearing sensors and CSV rows all
+/// produce Observations; every solver takes them.
+template <typename Scalar> struct Observation {
+  static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
+
+  LandmarkId id = 0;
+  Vector2<Scalar> p_robot = Vector2<Scalar>::Zero();
+  Matrix2<Scalar> covariance = Matrix2<Scalar>::Identity();
+
+  /// A point with isotropic standard deviation sigma [m]: covariance = sigma^2 I.
+  static Observation fromPoint(LandmarkId id, const Vector2<Scalar>& p_robot, Scalar sigma) {
+    return {id, p_robot, sigma * sigma * Matrix2<Scalar>::Identity()};
+  }
+
+  /// A point with a full covariance [m^2].
+  static Observation fromPoint(LandmarkId id, const Vector2<Scalar>& p_robot, const Matrix2<Scalar>& covariance) {
+    return {id, p_robot, covariance};
+  }
+
+  /// @brief Range r [m] and bearing b [rad, counter-clockwise from x] with independent noise:
+  /// p = r (cos b, sin b), covariance = J diag(sr^2, sb^2) J^T, J = [cos b, -r sin b; sin b, r cos b].
+  static Observation fromRangeBearing(LandmarkId id, Scalar range, Scalar bearing, Scalar sigma_range,
+                                      Scalar sigma_bearing) {
+    const Scalar c = std::cos(bearing);
+    const Scalar s = std::sin(bearing);
+    Matrix2<Scalar> jacobian;
+    jacobian << c, -range * s, s, range * c;
+    const Vector2<Scalar> variances(sigma_range * sigma_range, sigma_bearing * sigma_bearing);
+    return {id, Vector2<Scalar>(range * c, range * s),
+            jacobian * variances.asDiagonal() * jacobian.transpose()};
+  }
+
+  template <typename Other> Observation<Other> cast() const {
+    return {id, p_robot.template cast<Other>(), covariance.template cast<Other>()};
+  }
+};
+
+/// @brief Is @p covariance a finite, symmetric, positive definite 2x2 matrix?
+/// Symmetric to a relative 1e-6 (float: 1e-4); positive definite: a > 0, d > 0 and
+/// a d - b^2 > 64 epsilon a d (so a rank-1 matrix with rounding errors is not accepted).
+template <typename Scalar> Status checkCovariance(const Matrix2<Scalar>& covariance) {
+  if (!covariance.allFinite()) return Error::kNonFiniteInput;
+  const Scalar a = covariance(0, 0);
+  const Scalar d = covariance(1, 1);
+  const Scalar b = Scalar(0.5) * (covariance(0, 1) + covariance(1, 0));
+  const Scalar asymmetry_tolerance = (sizeof(Scalar) >= 8 ? Scalar(1e-6) : Scalar(1e-4)) * (std::abs(a) + std::abs(d));
+  if (std::abs(covariance(0, 1) - covariance(1, 0)) > asymmetry_tolerance) return Error::kInvalidCovariance;
+  // Positive definite beyond rounding: a rank-1 matrix computed in floating point (a zero sigma)
+  // can come out with a d - b^2 a few ulps above 0.
+  const Scalar determinant_floor = Scalar(64) * std::numeric_limits<Scalar>::epsilon() * a * d;
+  if (!(a > Scalar(0) && d > Scalar(0) && a * d - b * b > determinant_floor)) return Error::kInvalidCovariance;
+  return {};
+}
+
+/// @brief Is @p observation usable by an estimator: finite point, valid covariance?
+/// @return kNonFiniteInput or kInvalidCovariance
+template <typename Scalar> Status checkObservation(const Observation<Scalar>& observation) {
+  if (!observation.p_robot.allFinite()) return Error::kNonFiniteInput;
+  return checkCovariance(observation.covariance);
+}
+
+using Observationf = Observation<float>;
+using Observationd = Observation<double>;
+
+}  // namespace comap

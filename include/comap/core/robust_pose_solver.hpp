@@ -1,0 +1,264 @@
+/// @file
+/// Misread-proof robot pose: pair hypotheses scored by chi-square gating, the best consensus
+/// refitted by maximum likelihood, the rejected observations reported.
+#pragma once
+
+#include <comap/core/correspondence.hpp>
+#include <comap/core/measurement.hpp>
+#include <comap/core/ml_pose_solver.hpp>
+#include <comap/core/pose2.hpp>
+#include <comap/core/pose_estimate.hpp>
+#include <comap/core/result.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <utility>
+#include <vector>
+
+namespace comap {
+
+/// Options of solvePoseRobust().
+template <typename Scalar> struct RobustOptions {
+  /// An observation is consistent with a pose when its squared Mahalanobis residual is within the
+  /// chi-square (2 degrees of freedom) quantile of this probability: -2 ln(1 - p) (9.21 at 0.99).
+  Scalar gate_probability = Scalar(0.99);
+  /// Hypothesize from every pair while there are at most this many pairs, else sample pairs.
+  int max_exhaustive_pairs = 2000;
+  int sampled_pairs = 500;   ///< at most this many pairs drawn (seeded, reproducible) when there are too many
+  /// Sampling stops early once a pair of consensus members has been drawn with this probability:
+  /// after k >= ln(1 - confidence) / ln(1 - q^2) draws, q the best consensus fraction so far.
+  double confidence = 0.999;
+  std::uint32_t seed = 1;
+  /// A consensus is trusted only with at least this many members (a pair plus one witness) and a
+  /// strict majority of the observations; otherwise kInconsistentObservations.
+  int min_consensus = 3;
+  RefineOptions<Scalar> refine;
+};
+
+/// @brief -2 ln(1 - p): the chi-square quantile of probability p for 2 degrees of freedom.
+template <typename Scalar> Scalar chiSquare2Quantile(Scalar probability) {
+  return Scalar(-2) * std::log1p(-probability);
+}
+
+/// @brief Squared Mahalanobis residual of correspondence @p c at pose @p T: |z|^2 of
+/// whitenedPointResidual (e = R^T (g - t) - l, covariance cov_robot + R^T cov_map R).
+template <typename Scalar> Scalar mahalanobisSquared(const Correspondence<Scalar>& c, const Pose2<Scalar>& T) {
+  return whitenedPointResidual(T, c.p_map, c.p_robot, c.cov_robot, c.cov_map).z.squaredNorm();
+}
+
+/// @brief The same with the pose's own uncertainty added: e^T (Sigma + J cov_pose J^T)^-1 e with
+/// J = de / d(pose) of pointResidual, the gate for a correspondence tested against an estimated pose.
+template <typename Scalar>
+Scalar mahalanobisSquared(const Correspondence<Scalar>& c, const Pose2<Scalar>& T, const Matrix3<Scalar>& cov_pose) {
+  const PointResidual<Scalar> residual = pointResidual(T, c.p_map, c.p_robot);
+  const Matrix2<Scalar> covariance = pointResidualCovariance(T, c.cov_robot, c.cov_map) +
+                                     residual.d_pose * cov_pose * residual.d_pose.transpose();
+  return mahalanobisSquared(residual.error, covariance);
+}
+
+namespace detail {
+
+/// Pose from two correspondences: heading atan2(dl x dg, dl . dg), translation through the midpoints.
+template <typename Scalar>
+bool pairPose(const Correspondence<Scalar>& a, const Correspondence<Scalar>& b, Pose2<Scalar>& pose) {
+  const Vector2<Scalar> dl = a.p_robot - b.p_robot;
+  const Vector2<Scalar> dg = a.p_map - b.p_map;
+  const Scalar dot = dl.dot(dg);
+  const Scalar cross = dl.x() * dg.y() - dl.y() * dg.x();
+  if (!(dl.squaredNorm() > Scalar(0)) || !(dg.squaredNorm() > Scalar(0)) || (dot == Scalar(0) && cross == Scalar(0))) {
+    return false;
+  }
+  pose.heading = std::atan2(cross, dot);
+  const Vector2<Scalar> t = Scalar(0.5) * (a.p_map + b.p_map) - Pose2<Scalar>{Scalar(0), Scalar(0), pose.heading}.rotation() *
+                                                                 (Scalar(0.5) * (a.p_robot + b.p_robot));
+  pose.x = t.x();
+  pose.y = t.y();
+  return true;
+}
+
+/// A consensus: its members, its ML fit and its truncated cost sum min(d_i^2, gate).
+template <typename Scalar> struct Consensus {
+  std::vector<char> inlier;
+  std::size_t size = 0;
+  Scalar cost = std::numeric_limits<Scalar>::infinity();
+  Result<PoseEstimate<Scalar>> fit = Error::kInconsistentObservations;
+};
+
+/// Local optimization of a hypothesis (LO-RANSAC; Chum, Matas and Kittler 2003): gate at @p pose,
+/// refit the members by refinePose(), re-gate everyone with the refitted pose's covariance added,
+/// until the membership is stable. A consensus that cannot be fitted or does not settle is empty.
+template <typename Scalar>
+Consensus<Scalar> optimizeConsensus(const std::vector<Correspondence<Scalar>>& correspondences, Pose2<Scalar> pose,
+                                    Scalar gate, const RefineOptions<Scalar>& options) {
+  const std::size_t n = correspondences.size();
+  Consensus<Scalar> consensus;
+  consensus.inlier.assign(n, 0);
+  for (std::size_t k = 0; k < n; ++k) consensus.inlier[k] = mahalanobisSquared(correspondences[k], pose) <= gate;
+  std::vector<Correspondence<Scalar>> members;
+  for (int round = 0; round < 8; ++round) {
+    members.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      if (consensus.inlier[k]) members.push_back(correspondences[k]);
+    }
+    if (members.size() < 2) return {};
+    auto fit = refineValidated(members, pose, options);
+    if (!fit) return {};
+    pose = fit->T_map_robot;
+    bool changed = false;
+    Scalar cost = Scalar(0);
+    std::size_t size = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      // Against a fitted pose its own uncertainty counts: a precise near landmark outside the
+      // consensus is not rejected for the pose's error.
+      const Scalar d2 = mahalanobisSquared(correspondences[k], pose, fit->cov_pose);
+      const char now = d2 <= gate;
+      changed = changed || now != consensus.inlier[k];
+      consensus.inlier[k] = now;
+      size += static_cast<std::size_t>(now);
+      cost += std::min(d2, gate);
+    }
+    if (!changed) {
+      consensus.size = size;
+      consensus.cost = cost;
+      consensus.fit = std::move(fit);
+      return consensus;
+    }
+  }
+  return {};
+}
+
+/// Grows a settled consensus: an outsider in the grey zone (d^2 <= 4 gate) joins when the fit with
+/// it keeps every member and itself inside the gate. A fit of m members tests an outsider against
+/// a looser predictive covariance than a fit of m + 1 tests a member, so a correct observation just
+/// outside a smaller consensus can be a member of the larger one; a gross misread never is.
+template <typename Scalar>
+void growConsensus(const std::vector<Correspondence<Scalar>>& correspondences, Consensus<Scalar>& consensus,
+                   Scalar gate, const RefineOptions<Scalar>& options) {
+  const std::size_t n = correspondences.size();
+  bool grown = true;
+  while (grown && consensus.fit) {
+    grown = false;
+    std::size_t candidate = n;
+    Scalar candidate_d2 = Scalar(4) * gate;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (consensus.inlier[k]) continue;
+      const Scalar d2 = mahalanobisSquared(correspondences[k], consensus.fit->T_map_robot, consensus.fit->cov_pose);
+      if (d2 <= candidate_d2) {
+        candidate = k;
+        candidate_d2 = d2;
+      }
+    }
+    if (candidate == n) return;
+    std::vector<Correspondence<Scalar>> members;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (consensus.inlier[k] || k == candidate) members.push_back(correspondences[k]);
+    }
+    auto fit = refineValidated(members, consensus.fit->T_map_robot, options);
+    if (!fit) return;
+    Scalar cost = Scalar(0);
+    bool members_pass = true;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Scalar d2 = mahalanobisSquared(correspondences[k], fit->T_map_robot, fit->cov_pose);
+      const bool member = consensus.inlier[k] || k == candidate;
+      // Outsiders stay out: re-admitting everyone who now passes is the LO loop's job.
+      members_pass = members_pass && (!member || d2 <= gate);
+      cost += std::min(d2, gate);
+    }
+    if (!members_pass) return;
+    consensus.inlier[candidate] = 1;
+    ++consensus.size;
+    consensus.cost = cost;
+    consensus.fit = std::move(fit);
+    grown = true;
+  }
+}
+
+}  // namespace detail
+
+/// @brief Misread-proof pose (RANSAC/MSAC-style hypothesize-and-verify, Fischler and Bolles 1981,
+/// with local optimization, Chum et al. 2003):
+/// 1. the ML fit of all correspondences is returned if every one passes the gate (with the fit's
+///    covariance added);
+/// 2. else every pair (or, above max_exhaustive_pairs, seeded random pairs until the adaptive
+///    RANSAC bound of `confidence` or sampled_pairs) proposes a pose; every hypothesis whose gated count
+///    reaches the best so far is locally optimized: its consensus refitted by refinePose() and
+///    re-gated with the fit's covariance added until stable;
+/// 3. the largest settled consensus wins (ties: lower truncated Mahalanobis cost); it is accepted
+///    with at least min_consensus members and a strict majority; the others are listed in `rejected`.
+/// With 3 known landmarks and one misread the consensus is a bare pair, so the answer is
+/// kInconsistentObservations, not a guess; with 4 or more the misread is identified.
+/// @return the errors of refinePose(), or kInconsistentObservations
+template <typename Scalar>
+Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Scalar>>& correspondences,
+                                             const RobustOptions<Scalar>& options = {}) {
+  static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
+  const std::size_t n = correspondences.size();
+  if (n < 2) return Error::kTooFewLandmarks;
+  for (const auto& c : correspondences) {
+    if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
+  }
+  const Scalar gate = chiSquare2Quantile(options.gate_probability);
+  const auto allPass = [&](const PoseEstimate<Scalar>& estimate) {
+    return std::all_of(correspondences.begin(), correspondences.end(), [&](const Correspondence<Scalar>& c) {
+      return mahalanobisSquared(c, estimate.T_map_robot, estimate.cov_pose) <= gate;
+    });
+  };
+  // A fit of everything that does not pass, or does not converge (a misread can stall Gauss-Newton),
+  // goes on to the hypotheses; degenerate geometry is the answer as it is.
+  if (auto all = solvePoseMaximumLikelihood(correspondences, options.refine); all && allPass(*all)) {
+    return all;
+  } else if (!all && all.error() != Error::kNoConvergence) {
+    return all.error();
+  }
+  if (n < 3) return Error::kInconsistentObservations;
+
+  const std::size_t total_pairs = n * (n - 1) / 2;
+  const bool exhaustive = total_pairs <= static_cast<std::size_t>(options.max_exhaustive_pairs);
+  const std::size_t max_draws = exhaustive ? total_pairs : static_cast<std::size_t>(std::max(options.sampled_pairs, 0));
+  std::mt19937 rng(options.seed);
+  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+  std::size_t i = 0, j = 0;  // the exhaustive walk: (0, 1), (0, 2), ..., (n - 2, n - 1)
+  std::size_t needed_draws = max_draws;
+  std::size_t best_raw_count = 0;
+  detail::Consensus<Scalar> best;
+  for (std::size_t draw = 0; draw < std::min(max_draws, needed_draws); ++draw) {
+    if (exhaustive) {
+      if (++j == n) j = ++i + 1;
+    } else {
+      do {
+        i = pick(rng);
+        j = pick(rng);
+      } while (i == j);
+    }
+    Pose2<Scalar> pose;
+    if (!detail::pairPose(correspondences[i], correspondences[j], pose)) continue;
+    std::size_t count = 0;
+    for (const auto& c : correspondences) count += static_cast<std::size_t>(mahalanobisSquared(c, pose) <= gate);
+    if (count < 2 || count < best_raw_count) continue;
+    best_raw_count = count;
+    auto consensus = detail::optimizeConsensus(correspondences, pose, gate, options.refine);
+    detail::growConsensus(correspondences, consensus, gate, options.refine);
+    if (consensus.size > best.size || (consensus.size == best.size && consensus.cost < best.cost)) {
+      best = std::move(consensus);
+      if (!exhaustive && best.size < n) {
+        const double q = static_cast<double>(best.size) / static_cast<double>(n);
+        const double draws = std::ceil(std::log1p(-options.confidence) / std::log1p(-q * q));
+        if (std::isfinite(draws) && draws >= 0.0 && draws < static_cast<double>(max_draws)) {
+          needed_draws = static_cast<std::size_t>(draws);
+        }
+      }
+    }
+  }
+  if (best.size < static_cast<std::size_t>(std::max(options.min_consensus, 2)) || 2 * best.size <= n || !best.fit) {
+    return Error::kInconsistentObservations;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!best.inlier[k]) best.fit->rejected.push_back(correspondences[k].id);
+  }
+  return std::move(best.fit);
+}
+
+}  // namespace comap

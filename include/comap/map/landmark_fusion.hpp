@@ -1,0 +1,120 @@
+/// @file
+/// An unknown landmark from the robots' placements: the chi-square gate between every two of them,
+/// the majority's information-weighted fusion, conflicts, and the area check.
+#pragma once
+
+#include <comap/core/area.hpp>
+#include <comap/core/fusion.hpp>
+#include <comap/core/measurement.hpp>
+#include <comap/core/pose_estimate.hpp>
+#include <comap/core/projection.hpp>
+#include <comap/map/shared_map.hpp>
+
+#include <algorithm>
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace comap {
+
+/// What SharedMap::solve() does with an unknown landmark whose estimate falls outside the area.
+enum class AreaPolicy {
+  kReport,     ///< report it (UnknownLandmarkEstimate::area_check) and keep the estimate (default)
+  kConstrain,  ///< also replace it by Area::constrain()'s, marked `constrained`, the original kept
+};
+
+/// Unknown landmarks by id while their placements are gathered.
+template <typename Scalar> using PlacementsById = std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>>;
+
+/// @brief Adds robot @p name's placement of @p observation from @p estimate (projectToMap), when it
+/// is finite: a covariance that overflows (an observation or pose covariance near the largest
+/// Scalar, found by fuzzing) carries no information, and the landmark is placed by the other
+/// robots or not at all.
+template <typename Scalar>
+void addPlacement(PlacementsById<Scalar>& unknown_by_id, const std::string& name, const PoseEstimate<Scalar>& estimate,
+                  const Observation<Scalar>& observation) {
+  const MappedLandmark<Scalar> placement = projectToMap(estimate, observation);
+  if (!placement.p_map.allFinite() || !placement.covariance.allFinite()) return;
+  auto& entry = unknown_by_id[observation.id];
+  entry.id = observation.id;
+  entry.robots.push_back(name);
+  entry.placements.push_back(placement);
+}
+
+/// @brief A conflict's estimate: the placement with the smallest covariance trace.
+template <typename Scalar> void keepMostCertain(UnknownLandmarkEstimate<Scalar>& entry) {
+  const auto most_certain = std::min_element(entry.placements.begin(), entry.placements.end(),
+                                             [](const auto& a, const auto& b) { return a.covariance.trace() < b.covariance.trace(); });
+  entry.p_map = most_certain->p_map;
+  entry.covariance = most_certain->covariance;
+}
+
+/// @brief Fuses @p entry's placements (fuseMapped) after the chi^2 gate between every two of them
+/// (mahalanobisSquared on C_i + C_j against @p gate): when some fail it, the placement most others
+/// agree with (ties: the most certain) and those that agree with it are fused, the rest left out
+/// as `outliers`; without such a strict majority, a `conflict`, and the most certain placement stands.
+template <typename Scalar> void fusePlacements(UnknownLandmarkEstimate<Scalar>& entry, Scalar gate) {
+  const auto& placements = entry.placements;
+  const std::size_t n = placements.size();
+  std::vector<bool> agree(n * n, true);  // agree[i n + j]: placements i and j pass the gate
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const Scalar d2 = mahalanobisSquared<Scalar>(placements[i].p_map - placements[j].p_map,
+                                                   placements[i].covariance + placements[j].covariance);
+      entry.max_mahalanobis_squared = std::max(entry.max_mahalanobis_squared, d2);
+      agree[i * n + j] = agree[j * n + i] = d2 <= gate;
+    }
+  }
+  std::vector<std::size_t> members(n);
+  for (std::size_t i = 0; i < n; ++i) members[i] = i;
+  if (!(entry.max_mahalanobis_squared <= gate)) {
+    std::size_t seed = 0, seed_support = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto support = static_cast<std::size_t>(std::count(agree.begin() + static_cast<std::ptrdiff_t>(i * n),
+                                                               agree.begin() + static_cast<std::ptrdiff_t>((i + 1) * n), true));
+      if (support > seed_support ||
+          (support == seed_support && placements[i].covariance.trace() < placements[seed].covariance.trace())) {
+        seed = i;
+        seed_support = support;
+      }
+    }
+    members.clear();
+    for (std::size_t j = 0; j < n; ++j) (agree[seed * n + j] ? members : entry.outliers).push_back(j);
+    if (2 * members.size() <= n) {
+      entry.conflict = true;
+      entry.outliers.clear();
+      members.clear();
+    }
+  }
+  if (members.size() <= 1) {
+    keepMostCertain(entry);
+    return;
+  }
+  std::vector<MappedLandmark<Scalar>> fused_members;
+  fused_members.reserve(members.size());
+  for (const std::size_t member : members) fused_members.push_back(placements[member]);
+  const MappedLandmark<Scalar> fused = fuseMapped(fused_members);
+  entry.p_map = fused.p_map;
+  entry.covariance = fused.covariance;
+}
+
+/// @brief Keeps @p entry's estimate as its unconstrained one, checks it against @p area when there
+/// is one (area_check) and, with AreaPolicy::kConstrain and an estimate outside, replaces it by
+/// Area::constrain()'s (`constrained`).
+template <typename Scalar>
+void applyArea(UnknownLandmarkEstimate<Scalar>& entry, const std::optional<Area<Scalar>>& area, AreaPolicy policy) {
+  entry.unconstrained_p_map = entry.p_map;
+  entry.unconstrained_covariance = entry.covariance;
+  if (!area) return;
+  entry.area_check = area->check(entry.p_map, entry.covariance);
+  if (policy != AreaPolicy::kConstrain || !entry.area_check || !entry.area_check->outside) return;
+  const auto constrained = area->constrain(entry.p_map, entry.covariance);
+  if (!constrained || !constrained->constrained) return;
+  entry.p_map = constrained->p_map;
+  entry.covariance = constrained->covariance;
+  entry.constrained = true;
+}
+
+}  // namespace comap
