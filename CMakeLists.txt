@@ -41,6 +41,7 @@ add_library(comap_warnings INTERFACE)
 target_compile_options(comap_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow>)
 
+include(cmake/comapInstances.cmake)
 if(COMAP_BUILD_TESTS OR COMAP_BUILD_EXAMPLES OR COMAP_BUILD_BENCHMARKS OR COMAP_BUILD_FUZZERS)
   enable_testing()
 endif()
@@ -73,6 +74,7 @@ if(COMAP_INSTALL)
   install(FILES
     "${CMAKE_CURRENT_BINARY_DIR}/comapConfig.cmake"
     "${CMAKE_CURRENT_BINARY_DIR}/comapConfigVersion.cmake"
+    cmake/comapInstances.cmake
     DESTINATION "${comap_cmake_dir}")
   install(FILES LICENSE DESTINATION "${CMAKE_INSTALL_DATADIR}/doc/comap")
 endif()

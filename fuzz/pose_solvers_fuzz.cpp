@@ -10,6 +10,8 @@
 
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 namespace {
 
 template <typename Scalar>

@@ -10,6 +10,8 @@ set(comap_header_units "")
 if(COMAP_TEST_HEADER_UNITS)
   file(GLOB_RECURSE comap_public_headers CONFIGURE_DEPENDS
     RELATIVE "${PROJECT_SOURCE_DIR}/include" "${PROJECT_SOURCE_DIR}/include/comap/*.hpp")
+  # The instance headers define instances (comap_test_instances compiles them once).
+  list(FILTER comap_public_headers EXCLUDE REGEX "/instantiate\\.hpp$")
   foreach(header IN LISTS comap_public_headers)
     string(MAKE_C_IDENTIFIER "${header}" unit_name)
     set(unit "${CMAKE_CURRENT_BINARY_DIR}/header_units/${unit_name}.cpp")
@@ -19,6 +21,9 @@ if(COMAP_TEST_HEADER_UNITS)
 endif()
 
 add_executable(comap_tests main.cpp ${comap_test_sources} ${comap_header_units})
+# Every comap template the tests call for float and double is compiled once, in these four units.
+comap_add_instances(comap_test_instances LAYERS core map io sim)
+target_link_libraries(comap_test_instances PRIVATE comap_warnings)
 
 # The test files that instantiate the shared map, the simulator or the solvers compile in three
 # unity groups, so each group instantiates those templates (Eigen's sparse Cholesky among them)
@@ -39,8 +44,12 @@ if(COMAP_UNITY_TESTS)
   set_target_properties(comap_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 endif()
 target_include_directories(comap_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(comap_tests PRIVATE comap::comap comap_warnings doctest::doctest)
+target_link_libraries(comap_tests PRIVATE comap_test_instances comap_warnings doctest::doctest)
 target_compile_definitions(comap_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")
 target_compile_definitions(comap_tests PRIVATE COMAP_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
                                               COMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(comap_tests)
+
+# The layers point one way (README "Architecture"): no header includes a layer above its own.
+add_test(NAME comap_layers COMMAND "${CMAKE_COMMAND}" "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                                   -P "${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake")

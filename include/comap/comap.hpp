@@ -10,6 +10,7 @@
 #include <comap/core/fusion.hpp>
 #include <comap/core/geometry.hpp>
 #include <comap/core/grid.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/known_landmarks.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/ml_pose_solver.hpp>

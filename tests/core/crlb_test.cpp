@@ -13,6 +13,9 @@
 
 #include <doctest/doctest.h>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
 #include <cmath>
 #include <limits>
 #include <random>

@@ -9,6 +9,8 @@
 #include <doctest/doctest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/QR>
 
 #include <algorithm>
 #include <cmath>
@@ -61,6 +63,31 @@ template <typename Scalar> Scalar acosHeadingTolerance(Scalar heading) {
 }  // namespace
 
 TEST_SUITE("study_pose_solver") {
+TEST_CASE("solveStudySystem's closed form is the study's column-pivoting QR solution of Eq. 10") {
+  // The study solved A u = b with Eigen's colPivHouseholderQr; the closed form must give the same
+  // u and A^-1 on any non-coincident pair (double, random pairs of points a few metres apart).
+  std::mt19937 rng(2017);
+  std::uniform_real_distribution<double> coordinate(-5.0, 5.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    CAPTURE(trial);
+    comap::Correspondence<double> first, second;
+    first.p_robot = {coordinate(rng), coordinate(rng)};
+    second.p_robot = {coordinate(rng), coordinate(rng)};
+    first.p_map = {coordinate(rng), coordinate(rng)};
+    second.p_map = {coordinate(rng), coordinate(rng)};
+    if ((first.p_robot - second.p_robot).norm() < 0.1) continue;
+    Eigen::Matrix4d a;
+    a << -first.p_robot.y(), first.p_robot.x(), 1, 0, first.p_robot.x(), first.p_robot.y(), 0, 1,
+        -second.p_robot.y(), second.p_robot.x(), 1, 0, second.p_robot.x(), second.p_robot.y(), 0, 1;
+    const Eigen::Vector4d b(first.p_map.x(), first.p_map.y(), second.p_map.x(), second.p_map.y());
+    const Eigen::ColPivHouseholderQR<Eigen::Matrix4d> qr(a);
+    const auto solution = comap::solveStudySystem(first, second);
+    const double scale = 1.0 + qr.solve(b).cwiseAbs().maxCoeff();
+    CHECK(test::near(solution.u, qr.solve(b).eval(), 1e-12 * scale));
+    CHECK(test::near((a * solution.inverse).eval(), Eigen::Matrix4d::Identity().eval(), 1e-12 * scale));
+  }
+}
+
 TEST_CASE_TEMPLATE("solveStudyPair solves the 4x4 system on hand-worked pairs", Scalar, float, double) {
   const Scalar tol = test::Tolerance<Scalar>::kPose;
   SUBCASE("pose (1, 2, pi/2)") {

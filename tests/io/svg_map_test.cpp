@@ -1,4 +1,5 @@
 #include <comap/io/svg_map.hpp>
+#include <comap/map/map_solver.hpp>
 
 #include "support/error_checks.hpp"
 #include "support/map_fixtures.hpp"

@@ -5,9 +5,11 @@
 
 #include <comap/core/angles.hpp>
 #include <comap/core/geometry.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/observation.hpp>
 #include <comap/core/result.hpp>
+#include <comap/core/small_matrix.hpp>
 #include <comap/core/types.hpp>
 
 
@@ -55,9 +57,9 @@ namespace detail {
 /// (b - a) x (c - a), computed in double: > 0 when c is left of the line from a to b.
 template <typename Scalar>
 double orientation(const Vector2<Scalar>& a, const Vector2<Scalar>& b, const Vector2<Scalar>& c) {
-  const Eigen::Vector2d origin(double(a.x()), double(a.y()));
-  const Eigen::Vector2d ab = b.template cast<double>() - origin;
-  const Eigen::Vector2d ac = c.template cast<double>() - origin;
+  const Vector2<detail::Wide<Scalar>> origin(double(a.x()), double(a.y()));
+  const Vector2<detail::Wide<Scalar>> ab = b.template cast<double>() - origin;
+  const Vector2<detail::Wide<Scalar>> ac = c.template cast<double>() - origin;
   return ab.x() * ac.y() - ab.y() * ac.x();
 }
 
@@ -127,16 +129,17 @@ inline double owenIntegral(double h, double psi) {
 /// @brief Standard normal mass of the triangle (0, a, b), signed by its orientation:
 /// (1 / 2 pi) integral over its angle of (1 - exp(-r(theta)^2 / 2)) dtheta, r(theta) the distance
 /// to the line ab along theta, = h / cos(psi) with h the line's distance from 0.
-inline double signedTriangleMass(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const Eigen::Vector2d edge = b - a;
-  const double length = edge.norm();
+inline double signedTriangleMass(double ax, double ay, double bx, double by) {
+  // Plain doubles: Eigen expressions in a non-template function cost every file including this one.
+  const double ex = bx - ax, ey = by - ay;
+  const double length = std::hypot(ex, ey);
   if (!(length > 0.0)) return 0.0;
-  const Eigen::Vector2d u = edge / length;
-  const double signed_h = a.x() * u.y() - a.y() * u.x();  // a x u
-  if (signed_h == 0.0) return 0.0;                          // 0 on the line: a zero-area triangle
+  const double ux = ex / length, uy = ey / length;
+  const double signed_h = ax * uy - ay * ux;  // a x u
+  if (signed_h == 0.0) return 0.0;            // 0 on the line: a zero-area triangle
   const double h = std::abs(signed_h);
-  const double psi_a = std::atan2(a.dot(u), h);
-  const double psi_b = std::atan2(b.dot(u), h);
+  const double psi_a = std::atan2(ax * ux + ay * uy, h);
+  const double psi_b = std::atan2(bx * ux + by * uy, h);
   // integral from psi_a to psi_b, split at the peak u = 0 (the integrand is even).
   const double exp_part = (psi_a >= 0.0)   ? owenIntegral(h, psi_b) - owenIntegral(h, psi_a)
                           : (psi_b <= 0.0) ? owenIntegral(h, -psi_a) - owenIntegral(h, -psi_b)
@@ -239,7 +242,8 @@ template <typename Scalar> class Area {
     double mass_inside = 0.0;
     const auto& w = whitened->vertices;
     for (std::size_t i = 0; i < w.size(); ++i) {
-      mass_inside += detail::signedTriangleMass(w[i], w[(i + 1) % w.size()]);
+      const auto& next = w[(i + 1) % w.size()];
+      mass_inside += detail::signedTriangleMass(w[i].x(), w[i].y(), next.x(), next.y());
     }
     result.probability_outside = static_cast<Scalar>(std::clamp(1.0 - mass_inside, 0.0, 1.0));
     return result;
@@ -263,11 +267,12 @@ template <typename Scalar> class Area {
     result.covariance = covariance;
     if (contains(m)) return result;
     const auto [nearest, q] = nearestWhitened(*whitened);
-    const Eigen::Vector2d direction = q.normalized();  // whitened (p* - m) / d
-    const Eigen::Matrix2d projector = Eigen::Matrix2d::Identity() - direction * direction.transpose();
-    const Eigen::Matrix2d factor = whitened->factor;
-    Eigen::Matrix2d constrained = factor * projector * factor.transpose();
-    constrained = 0.5 * (constrained + constrained.transpose()).eval();
+    const Vector2<detail::Wide<Scalar>> direction = q.normalized();  // whitened (p* - m) / d
+    using Real = detail::Wide<Scalar>;
+    Matrix2<Real> projector;  // I - d d^T
+    projector << Real(1) - direction.x() * direction.x(), -direction.x() * direction.y(),
+        -direction.x() * direction.y(), Real(1) - direction.y() * direction.y();
+    const Matrix2<Real> constrained = congruence(Matrix2<Real>(whitened->factor), projector);
     result.constrained = true;
     result.p_map = nearest.point;
     result.covariance = constrained.template cast<Scalar>();
@@ -283,8 +288,8 @@ template <typename Scalar> class Area {
   /// The polygon in whitened coordinates w = A (v - m), A = informationSqrt(C), mapped back by
   /// the factor S = covarianceSqrt(C) = A^-1, C = S S^T (in double).
   struct Whitened {
-    std::vector<Eigen::Vector2d> vertices;
-    Eigen::Matrix2d factor;  ///< S
+    std::vector<Vector2<detail::Wide<Scalar>>> vertices;
+    Matrix2<detail::Wide<Scalar>> factor;  ///< S
   };
 
   Result<Whitened> whiten(const Vector2<Scalar>& m, const Matrix2<Scalar>& covariance) const {
@@ -293,24 +298,24 @@ template <typename Scalar> class Area {
     const Scalar scale = covariance.trace();
     if (!(scale > Scalar(0))) return Error::kInvalidCovariance;
     if (const Status valid = checkCovariance(Matrix2<Scalar>(covariance / scale)); !valid) return valid.error();
-    const Eigen::Matrix2d in_double = covariance.template cast<double>();
-    const Eigen::Matrix2d root = informationSqrt(in_double);
+    const Matrix2<detail::Wide<Scalar>> in_double = covariance.template cast<double>();
+    const Matrix2<detail::Wide<Scalar>> root = informationSqrt(in_double);
     Whitened whitened;
     whitened.factor = covarianceSqrt(in_double);
-    const Eigen::Vector2d mean(double(m.x()), double(m.y()));
+    const Vector2<detail::Wide<Scalar>> mean(double(m.x()), double(m.y()));
     for (const auto& vertex : vertices_) whitened.vertices.push_back(root * (vertex.template cast<double>() - mean));
     return whitened;
   }
 
   /// The Euclidean nearest boundary point to 0 in whitened coordinates, mapped back: the
   /// Mahalanobis nearest point (t is invariant under the affine map). Also returns q = A (p* - m).
-  std::pair<BoundaryPoint<Scalar>, Eigen::Vector2d> nearestWhitened(const Whitened& whitened) const {
+  std::pair<BoundaryPoint<Scalar>, Vector2<detail::Wide<Scalar>>> nearestWhitened(const Whitened& whitened) const {
     const auto& w = whitened.vertices;
     BoundaryPoint<Scalar> best;
-    Eigen::Vector2d best_q = Eigen::Vector2d::Zero();
+    Vector2<detail::Wide<Scalar>> best_q = Vector2<detail::Wide<Scalar>>::Zero();
     double best_distance = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < w.size(); ++i) {
-      const auto [t, q] = detail::nearestOnSegment(w[i], w[(i + 1) % w.size()], Eigen::Vector2d::Zero().eval());
+      const auto [t, q] = detail::nearestOnSegment(w[i], w[(i + 1) % w.size()], Vector2<detail::Wide<Scalar>>::Zero().eval());
       const double distance = q.norm();
       if (distance < best_distance) {
         best_distance = distance;
@@ -350,8 +355,8 @@ template <typename Scalar> Result<Area<Scalar>> makeArea(const Polygon2<Scalar>&
     const Vector2<Scalar>& a = vertex(i);
     const Vector2<Scalar>& b = vertex(i + 1);
     const Vector2<Scalar>& c = vertex(i + 2);
-    const Eigen::Vector2d to_previous = a.template cast<double>() - b.template cast<double>();
-    const Eigen::Vector2d to_next = c.template cast<double>() - b.template cast<double>();
+    const Vector2<detail::Wide<Scalar>> to_previous = a.template cast<double>() - b.template cast<double>();
+    const Vector2<detail::Wide<Scalar>> to_next = c.template cast<double>() - b.template cast<double>();
     if (detail::orientation(a, b, c) == 0 && to_previous.dot(to_next) > 0) {
       return Error::kInvalidPolygon;
     }
@@ -362,8 +367,8 @@ template <typename Scalar> Result<Area<Scalar>> makeArea(const Polygon2<Scalar>&
   }
   double twice_area = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d p = vertex(i).template cast<double>();
-    const Eigen::Vector2d q = vertex(i + 1).template cast<double>();
+    const Vector2<detail::Wide<Scalar>> p = vertex(i).template cast<double>();
+    const Vector2<detail::Wide<Scalar>> q = vertex(i + 1).template cast<double>();
     twice_area += p.x() * q.y() - q.x() * p.y();
   }
   if (!(twice_area != 0.0) || !std::isfinite(twice_area)) return Error::kInvalidPolygon;
@@ -376,3 +381,12 @@ using Areaf = Area<float>;
 using Aread = Area<double>;
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE class Area<float>;
+COMAP_CORE_INSTANCE class Area<double>;
+COMAP_CORE_INSTANCE Result<Area<float>> makeArea(const Polygon2<float>&);
+COMAP_CORE_INSTANCE Result<Area<double>> makeArea(const Polygon2<double>&);
+}  // namespace comap
+#endif

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <comap/core/correspondence.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/naomark.hpp>
 #include <comap/core/observation.hpp>
 #include <comap/core/pose2.hpp>
@@ -104,3 +105,14 @@ Result<Matrix3<Scalar>> predictPoseCovariance(const Pose2<Scalar>& T_map_robot,
 }
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE Result<Matrix3<float>> poseCovarianceBound(const std::vector<Correspondence<float>>&, const Pose2<float>&);
+COMAP_CORE_INSTANCE Result<Matrix3<double>> poseCovarianceBound(const std::vector<Correspondence<double>>&, const Pose2<double>&);
+COMAP_CORE_INSTANCE Result<Matrix3<float>> predictPoseCovariance(const Pose2<float>&, const std::vector<Vector2<float>>&, const RangeBearingModel<float>&);
+COMAP_CORE_INSTANCE Result<Matrix3<double>> predictPoseCovariance(const Pose2<double>&, const std::vector<Vector2<double>>&, const RangeBearingModel<double>&);
+COMAP_CORE_INSTANCE Result<Matrix3<float>> predictPoseCovariance(const Pose2<float>&, const std::vector<Vector2<float>>&, const NaomarkModel<float>&);
+COMAP_CORE_INSTANCE Result<Matrix3<double>> predictPoseCovariance(const Pose2<double>&, const std::vector<Vector2<double>>&, const NaomarkModel<double>&);
+}  // namespace comap
+#endif

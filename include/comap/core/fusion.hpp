@@ -3,6 +3,7 @@
 /// underflow at any covariance scale (the Mahalanobis gate is measurement.hpp's).
 #pragma once
 
+#include <comap/core/instantiation.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/pose_estimate.hpp>
 #include <comap/core/projection.hpp>
@@ -41,15 +42,22 @@ template <typename Scalar> MappedLandmark<Scalar> fuseMapped(const std::vector<M
     if (!finite(placement)) continue;
     const Matrix2<Scalar> placement_information = informationOf<Scalar>(placement.covariance / scale);
     information += placement_information;
-    weighted += placement_information * placement.p_map;
+    weighted += product(placement_information, placement.p_map);
   }
   const Matrix2<Scalar> scaled_covariance = covarianceFromInformation(information);
   MappedLandmark<Scalar> fused;
   fused.id = placements.front().id;
-  fused.p_map = scaled_covariance * weighted;
+  fused.p_map = product(scaled_covariance, weighted);
   fused.covariance = scaled_covariance * scale;
   if (!fused.p_map.allFinite() || !fused.covariance.allFinite()) return *most_certain;
   return fused;
 }
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE MappedLandmark<float> fuseMapped(const std::vector<MappedLandmark<float>>&);
+COMAP_CORE_INSTANCE MappedLandmark<double> fuseMapped(const std::vector<MappedLandmark<double>>&);
+}  // namespace comap
+#endif

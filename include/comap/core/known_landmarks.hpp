@@ -6,7 +6,9 @@
 #include <comap/core/result.hpp>
 #include <comap/core/types.hpp>
 
-#include <unordered_map>
+#include <algorithm>
+#include <cstddef>
+#include <utility>
 #include <vector>
 
 namespace comap {
@@ -31,26 +33,27 @@ template <typename Scalar> class KnownLandmarks {
     if (!covariance.isZero(Scalar(0))) {
       if (const Status valid = checkCovariance(covariance); !valid) return valid.error();
     }
-    if (index_.count(id) != 0) return Error::kDuplicateId;
-    index_.emplace(id, landmarks_.size());
+    const auto at = std::lower_bound(index_.begin(), index_.end(), std::make_pair(id, std::size_t(0)));
+    if (at != index_.end() && at->first == id) return Error::kDuplicateId;
+    index_.insert(at, {id, landmarks_.size()});
     landmarks_.push_back({id, p_map, covariance});
     return {};
   }
 
   /// @return the landmark with this id, or nullptr
   const KnownLandmark<Scalar>* find(LandmarkId id) const {
-    const auto it = index_.find(id);
-    return it == index_.end() ? nullptr : &landmarks_[it->second];
+    const auto at = std::lower_bound(index_.begin(), index_.end(), std::make_pair(id, std::size_t(0)));
+    return at != index_.end() && at->first == id ? &landmarks_[at->second] : nullptr;
   }
 
-  bool contains(LandmarkId id) const { return index_.count(id) != 0; }
+  bool contains(LandmarkId id) const { return find(id) != nullptr; }
   const std::vector<KnownLandmark<Scalar>>& all() const { return landmarks_; }
   std::size_t size() const { return landmarks_.size(); }
   bool empty() const { return landmarks_.empty(); }
 
  private:
   std::vector<KnownLandmark<Scalar>> landmarks_;
-  std::unordered_map<LandmarkId, std::size_t> index_;
+  std::vector<std::pair<LandmarkId, std::size_t>> index_;  ///< (id, position in landmarks_), by id
 };
 
 }  // namespace comap

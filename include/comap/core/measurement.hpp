@@ -5,8 +5,10 @@
 #pragma once
 
 #include <comap/core/pose2.hpp>
+#include <comap/core/small_matrix.hpp>
 #include <comap/core/types.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -70,7 +72,10 @@ template <typename Scalar> Matrix2<Scalar> informationSqrt(const Matrix2<Scalar>
   Matrix2<Scalar> root = Matrix2<Scalar>::Zero();
   for (int k = 0; k < 2; ++k) {
     const Scalar variance = eigen.variances(k);
-    if (variance > eigen.rounding(k)) root.row(k) = eigen.axes.col(k).transpose() / (std::sqrt(variance) * root_scale);
+    if (!(variance > eigen.rounding(k))) continue;
+    const Scalar weight = Scalar(1) / (std::sqrt(variance) * root_scale);
+    root(k, 0) = eigen.axes(0, k) * weight;
+    root(k, 1) = eigen.axes(1, k) * weight;
   }
   return root;
 }
@@ -84,15 +89,19 @@ template <typename Scalar> Matrix2<Scalar> covarianceSqrt(const Matrix2<Scalar>&
   const Scalar scale = covariance.cwiseAbs().maxCoeff();
   if (!(scale > Scalar(0))) return Matrix2<Scalar>::Zero();
   const Eigen2<Scalar> eigen = eigen2<Scalar>(covariance / scale);
-  const Vector2<Scalar> deviations = eigen.variances.cwiseMax(Scalar(0)).cwiseSqrt() * std::sqrt(scale);
-  return eigen.axes * deviations.asDiagonal();
+  Matrix2<Scalar> square;
+  for (int k = 0; k < 2; ++k) {
+    const Scalar deviation = std::sqrt(std::max(eigen.variances(k), Scalar(0)) * scale);
+    square(0, k) = eigen.axes(0, k) * deviation;
+    square(1, k) = eigen.axes(1, k) * deviation;
+  }
+  return square;
 }
 
 /// @brief The information Sigma^-1 = A^T A of informationSqrt() (directions rounding cannot
 /// resolve get none; a non-finite or zero Sigma gives 0).
 template <typename Scalar> Matrix2<Scalar> informationOf(const Matrix2<Scalar>& covariance) {
-  const Matrix2<Scalar> root = informationSqrt(covariance);
-  return root.transpose() * root;
+  return gram(informationSqrt(covariance));
 }
 
 /// @brief d^2 = e^T Sigma^-1 e = |A e|^2 with A = informationSqrt(Sigma / s) and e / sqrt(s)
@@ -104,8 +113,10 @@ template <typename Scalar> Scalar mahalanobisSquared(const Vector2<Scalar>& diff
   if (!covariance.allFinite()) return Scalar(0);
   const Scalar scale = covariance.cwiseAbs().maxCoeff();
   if (!(scale > Scalar(0))) return difference.isZero(Scalar(0)) ? Scalar(0) : kInfinity;
-  const Vector2<Scalar> whitened = informationSqrt<Scalar>(covariance / scale) * (difference / std::sqrt(scale));
-  const Scalar d2 = whitened.squaredNorm();
+  const Scalar root_scale = std::sqrt(scale);
+  const Vector2<Scalar> scaled(difference.x() / root_scale, difference.y() / root_scale);
+  const Vector2<Scalar> whitened = product(informationSqrt<Scalar>(covariance / scale), scaled);
+  const Scalar d2 = whitened.x() * whitened.x() + whitened.y() * whitened.y();
   return std::isnan(d2) ? kInfinity : d2;
 }
 
@@ -128,12 +139,13 @@ PointResidual<Scalar> pointResidual(const Pose2<Scalar>& T_map_robot, const Vect
                                     const Vector2<Scalar>& p_robot) {
   const Scalar c = std::cos(T_map_robot.heading);
   const Scalar s = std::sin(T_map_robot.heading);
+  const Scalar dx = p_map.x() - T_map_robot.x;
+  const Scalar dy = p_map.y() - T_map_robot.y;
   PointResidual<Scalar> residual;
+  residual.predicted = Vector2<Scalar>(c * dx + s * dy, c * dy - s * dx);
+  residual.error = Vector2<Scalar>(residual.predicted.x() - p_robot.x(), residual.predicted.y() - p_robot.y());
   residual.d_point << c, s, -s, c;  // R^T
-  residual.predicted = residual.d_point * (p_map - T_map_robot.translation());
-  residual.error = residual.predicted - p_robot;
-  residual.d_pose.template leftCols<2>() = -residual.d_point;
-  residual.d_pose.col(2) = Vector2<Scalar>(residual.predicted.y(), -residual.predicted.x());
+  residual.d_pose << -c, -s, residual.predicted.y(), s, -c, -residual.predicted.x();
   return residual;
 }
 
@@ -143,9 +155,18 @@ PointResidual<Scalar> pointResidual(const Pose2<Scalar>& T_map_robot, const Vect
 template <typename Scalar>
 Matrix2<Scalar> pointResidualCovariance(const Pose2<Scalar>& T_map_robot, const Matrix2<Scalar>& cov_robot,
                                         const Matrix2<Scalar>& cov_map) {
-  if (cov_map.isZero(Scalar(0))) return cov_robot;
-  const Matrix2<Scalar> rotation = T_map_robot.rotation();
-  return cov_robot + rotation.transpose() * cov_map * rotation;
+  if (cov_map(0, 0) == Scalar(0) && cov_map(0, 1) == Scalar(0) && cov_map(1, 0) == Scalar(0) && cov_map(1, 1) == Scalar(0)) {
+    return cov_robot;
+  }
+  const Scalar c = std::cos(T_map_robot.heading);
+  const Scalar s = std::sin(T_map_robot.heading);
+  Matrix2<Scalar> rotation_t;
+  rotation_t << c, s, -s, c;
+  const Matrix2<Scalar> seen = congruence(rotation_t, cov_map);  // R^T cov_map R
+  Matrix2<Scalar> sum;
+  sum << cov_robot(0, 0) + seen(0, 0), cov_robot(0, 1) + seen(0, 1), cov_robot(1, 0) + seen(1, 0),
+      cov_robot(1, 1) + seen(1, 1);
+  return sum;
 }
 
 /// A PointResidual whitened by a square root A of its information: z = A e, with Jacobians A J.
@@ -159,7 +180,8 @@ template <typename Scalar> struct WhitenedResidual {
 /// @brief @p residual whitened by @p sqrt_information (informationSqrt() of its covariance).
 template <typename Scalar>
 WhitenedResidual<Scalar> whiten(const PointResidual<Scalar>& residual, const Matrix2<Scalar>& sqrt_information) {
-  return {sqrt_information * residual.error, sqrt_information * residual.d_pose, sqrt_information * residual.d_point};
+  return {product(sqrt_information, residual.error), product(sqrt_information, residual.d_pose),
+          product(sqrt_information, residual.d_point)};
 }
 
 /// @brief The whitened residual of an observation at @p p_robot (covariance @p cov_robot) of the

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <comap/core/correspondence.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/pose_diagnostics.hpp>
@@ -57,8 +58,8 @@ template <typename Scalar> class WhitenedCorrespondences {
           surveyed_[k] ? roots_[k] : informationSqrt(pointResidualCovariance(pose, c.cov_robot, c.cov_map));
       const WhitenedResidual<Scalar> whitened = whiten(pointResidual(pose, c.p_map, c.p_robot), root);
       result.cost += whitened.z.squaredNorm();
-      result.information += whitened.d_pose.transpose() * whitened.d_pose;
-      result.gradient += whitened.d_pose.transpose() * whitened.z;
+      result.information += gram(whitened.d_pose);
+      result.gradient += transposeProduct(whitened.d_pose, whitened.z);
     }
     return result;
   }
@@ -87,7 +88,7 @@ Result<PoseEstimate<Scalar>> refineValidated(const std::vector<Correspondence<Sc
     if (const Status invertible = informationInverseRoot(current.information, Scalar(0), root); !invertible) {
       return invertible.error();
     }
-    Vector3<Scalar> step = -(root.transpose() * (root * current.gradient));  // -I^-1 g
+    Vector3<Scalar> step = -transposeProduct(root, product(root, current.gradient));  // -I^-1 g
     Pose2<Scalar> candidate;
     PoseEvaluation<Scalar> next;
     bool descent = false;
@@ -102,7 +103,7 @@ Result<PoseEstimate<Scalar>> refineValidated(const std::vector<Correspondence<Sc
       converged = true;  // no descent left at rounding level, or no representable step: the minimum
       break;
     }
-    converged = step.dot(current.information * step) <= options.step_sigmas * options.step_sigmas;
+    converged = step.dot(product(current.information, step)) <= options.step_sigmas * options.step_sigmas;
     pose = candidate;
     current = next;
   }
@@ -159,3 +160,12 @@ Result<PoseEstimate<Scalar>> solvePoseMaximumLikelihood(const std::vector<Corres
 }
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE Result<PoseEstimate<float>> refinePose(const std::vector<Correspondence<float>>&, const Pose2<float>&, const RefineOptions<float>&);
+COMAP_CORE_INSTANCE Result<PoseEstimate<double>> refinePose(const std::vector<Correspondence<double>>&, const Pose2<double>&, const RefineOptions<double>&);
+COMAP_CORE_INSTANCE Result<PoseEstimate<float>> solvePoseMaximumLikelihood(const std::vector<Correspondence<float>>&, const RefineOptions<float>&);
+COMAP_CORE_INSTANCE Result<PoseEstimate<double>> solvePoseMaximumLikelihood(const std::vector<Correspondence<double>>&, const RefineOptions<double>&);
+}  // namespace comap
+#endif

@@ -7,6 +7,7 @@
 #include <comap/core/angular_size.hpp>
 #include <comap/core/observation.hpp>
 #include <comap/core/result.hpp>
+#include <comap/core/small_matrix.hpp>
 #include <comap/core/transform_chain.hpp>
 #include <comap/core/types.hpp>
 
@@ -67,15 +68,19 @@ Result<Observation<Scalar>> observeNaomark(const MarkDetection<Scalar>& detectio
   jacobian_camera.col(0) = d * Vector3<Scalar>(-cb * sa, cb * ca, Scalar(0));
   jacobian_camera.col(1) = d * Vector3<Scalar>(-sb * ca, -sb * sa, -cb);
   jacobian_camera.col(2) = distanceDerivativeByAngularSize(mark_diameter, detection.size_x) * u;
-  const Eigen::Matrix<Scalar, 2, 3> jacobian =
-      (detection.T_robot_camera.linear() * jacobian_camera).template topRows<2>();
-  const Vector3<Scalar> variances(noise.sigma_alpha * noise.sigma_alpha, noise.sigma_beta * noise.sigma_beta,
-                                  noise.sigma_size * noise.sigma_size);
+  const Matrix3<Scalar> rotation = detection.T_robot_camera.linear();
+  const Matrix3<Scalar> jacobian_robot = product(rotation, jacobian_camera);
+  Eigen::Matrix<Scalar, 2, 3> jacobian;  // its x and y rows: the floor plane
+  jacobian << jacobian_robot(0, 0), jacobian_robot(0, 1), jacobian_robot(0, 2), jacobian_robot(1, 0),
+      jacobian_robot(1, 1), jacobian_robot(1, 2);
+  Matrix3<Scalar> variances = Matrix3<Scalar>::Zero();
+  variances(0, 0) = noise.sigma_alpha * noise.sigma_alpha;
+  variances(1, 1) = noise.sigma_beta * noise.sigma_beta;
+  variances(2, 2) = noise.sigma_size * noise.sigma_size;
   Observation<Scalar> observation;
   observation.id = detection.id;
   observation.p_robot = landmarkInRobot(detection.T_robot_camera, d, detection.alpha, detection.beta).template head<2>();
-  observation.covariance = jacobian * variances.asDiagonal() * jacobian.transpose();
-  observation.covariance = Scalar(0.5) * (observation.covariance + observation.covariance.transpose()).eval();
+  observation.covariance = congruence(jacobian, variances);
   if (const Status valid = checkObservation(observation); !valid) return valid.error();
   return observation;
 }

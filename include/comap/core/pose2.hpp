@@ -31,17 +31,22 @@ template <typename Scalar> struct Pose2 {
 
   /// Compose: (T_a_b * T_b_c) = T_a_c; heading wrapped to (-pi, pi].
   Pose2 operator*(const Pose2& b_T_c) const {
-    const Vector2<Scalar> t = rotation() * b_T_c.translation() + translation();
+    const Vector2<Scalar> t = *this * b_T_c.translation();
     return {t.x(), t.y(), wrapAngle(heading + b_T_c.heading)};
   }
 
   /// Act on a point: p_a = R p_b + t.
-  Vector2<Scalar> operator*(const Vector2<Scalar>& p_b) const { return rotation() * p_b + translation(); }
+  Vector2<Scalar> operator*(const Vector2<Scalar>& p_b) const {
+    const Scalar c = std::cos(heading);
+    const Scalar s = std::sin(heading);
+    return {c * p_b.x() - s * p_b.y() + x, s * p_b.x() + c * p_b.y() + y};
+  }
 
   /// Inverse: T_b_a = (R^T, -R^T t).
   Pose2 inverse() const {
-    const Vector2<Scalar> t = -(rotation().transpose() * translation());
-    return {t.x(), t.y(), wrapAngle(-heading)};
+    const Scalar c = std::cos(heading);
+    const Scalar s = std::sin(heading);
+    return {-(c * x + s * y), s * x - c * y, wrapAngle(-heading)};
   }
 
   Isometry2<Scalar> toIsometry() const {

@@ -5,10 +5,10 @@
 
 #include <comap/core/pose_estimate.hpp>
 #include <comap/core/result.hpp>
+#include <comap/core/small_matrix.hpp>
 #include <comap/core/types.hpp>
 
-#include <Eigen/Eigenvalues>
-
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -22,13 +22,12 @@ template <typename Scalar> struct PoseDiagnostics {
   Scalar heading_sigma = Scalar(0);   ///< sqrt(Var heading) [rad]: the heading dilution
 };
 
-/// @brief Diagnostics of a 3x3 pose covariance (eigenvalues of the symmetric matrix, closed form).
+/// @brief Diagnostics of a 3x3 pose covariance (eigenvalues of the symmetric matrix by Jacobi sweeps).
 template <typename Scalar> PoseDiagnostics<Scalar> diagnose(const Matrix3<Scalar>& cov_pose) {
   PoseDiagnostics<Scalar> diagnostics;
-  Eigen::SelfAdjointEigenSolver<Matrix3<Scalar>> eigen;
-  eigen.computeDirect(cov_pose, Eigen::EigenvaluesOnly);
-  const Scalar smallest = eigen.eigenvalues().minCoeff();
-  const Scalar largest = eigen.eigenvalues().maxCoeff();
+  const Vector3<Scalar> eigenvalues = symmetricEigenvalues(cov_pose);
+  const Scalar smallest = std::min({eigenvalues(0), eigenvalues(1), eigenvalues(2)});
+  const Scalar largest = std::max({eigenvalues(0), eigenvalues(1), eigenvalues(2)});
   // cond(I) = cond(I^-1): the covariance's largest over smallest eigenvalue.
   // An eigenvalue at the rounding level of the largest is zero: the matrix is singular.
   const Scalar singular = Scalar(16) * std::numeric_limits<Scalar>::epsilon() * std::abs(largest);

@@ -3,12 +3,12 @@
 #pragma once
 
 #include <comap/core/correspondence.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/result.hpp>
+#include <comap/core/small_matrix.hpp>
 #include <comap/core/types.hpp>
-
-#include <Eigen/Cholesky>
 
 #include <algorithm>
 #include <cmath>
@@ -38,41 +38,56 @@ namespace detail {
 /// with a negative eigenvalue, found by fuzzing the ML solver).
 /// @return kNonFiniteInput; kCoincidentLandmarks when a diagonal entry is <= 0 (a variable nothing
 /// informs, e.g. the heading when every landmark is at the robot); kDegenerateGeometry when C is
-/// not positive definite or a pivot of C is at or below @p min_pivot (C's pivots are at most 1)
+/// not positive definite beyond @p min_pivot (C's pivots are at most 1)
 template <typename Scalar, int N>
 Status informationInverseRoot(const Eigen::Matrix<Scalar, N, N>& information, Scalar min_pivot,
                               Eigen::Matrix<Scalar, N, N>& root) {
   using Matrix = Eigen::Matrix<Scalar, N, N>;
-  using Vector = Eigen::Matrix<Scalar, N, 1>;
   if (!information.allFinite()) return Error::kNonFiniteInput;
-  if (!(information.diagonal().minCoeff() > Scalar(0))) return Error::kCoincidentLandmarks;
-  const Vector inverse_scale = information.diagonal().cwiseSqrt().cwiseInverse();
-  const Matrix symmetric = Scalar(0.5) * (information + information.transpose());
-  const Matrix equilibrated = inverse_scale.asDiagonal() * symmetric * inverse_scale.asDiagonal();
-  const Eigen::LLT<Matrix> llt(equilibrated);
-  if (llt.info() != Eigen::Success) return Error::kDegenerateGeometry;
-  const Matrix lower = llt.matrixL();
-  if (!(lower.diagonal().minCoeff() > std::sqrt(std::max(min_pivot, Scalar(0))))) return Error::kDegenerateGeometry;
-  root = lower.template triangularView<Eigen::Lower>().solve(Matrix::Identity()) * inverse_scale.asDiagonal();
+  Eigen::Matrix<Scalar, N, 1> inverse_scale;
+  for (int i = 0; i < N; ++i) {
+    if (!(information(i, i) > Scalar(0))) return Error::kCoincidentLandmarks;
+    inverse_scale(i) = Scalar(1) / std::sqrt(information(i, i));
+  }
+  Matrix equilibrated;
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j < N; ++j) equilibrated(i, j) = information(i, j) * inverse_scale(i) * inverse_scale(j);
+  }
+  Matrix lower;
+  if (!choleskyLower(equilibrated, std::max(min_pivot, Scalar(0)), lower)) return Error::kDegenerateGeometry;
+  root = lowerInverse(lower);
+  for (int j = 0; j < N; ++j) root.col(j) *= inverse_scale(j);
   if (!root.allFinite()) return Error::kDegenerateGeometry;
   return {};
 }
 
 }  // namespace detail
 
-/// @brief The covariance of an information matrix, information^-1 = root^T root from
-/// detail::informationInverseRoot (equilibrated Cholesky): symmetric and positive semi-definite
-/// to rounding even when the information is ill-conditioned. An information that is not positive
-/// definite (or not finite) gives +inf everywhere.
+/// @brief The covariance of an information matrix: for 3x3, information^-1 = root^T root from
+/// detail::informationInverseRoot (equilibrated Cholesky), for 2x2, V diag(1 / lambda) V^T from
+/// eigen2(): symmetric and positive semi-definite to rounding even when the information is
+/// ill-conditioned. An information that is not positive definite beyond rounding (or not finite)
+/// gives +inf everywhere.
 template <typename Scalar, int N>
 Eigen::Matrix<Scalar, N, N> covarianceFromInformation(const Eigen::Matrix<Scalar, N, N>& information) {
   using Matrix = Eigen::Matrix<Scalar, N, N>;
-  Matrix root;
-  if (!detail::informationInverseRoot(information, Scalar(0), root)) {
-    return Matrix::Constant(std::numeric_limits<Scalar>::infinity());
+  const Matrix unusable = Matrix::Constant(std::numeric_limits<Scalar>::infinity());
+  Matrix covariance;
+  if constexpr (N == 2) {
+    const Scalar scale = information.cwiseAbs().maxCoeff();
+    if (!information.allFinite() || !(scale > Scalar(0))) return unusable;
+    const Eigen2<Scalar> eigen = eigen2<Scalar>(information / scale);
+    if (!(eigen.variances(0) > eigen.rounding(0))) return unusable;
+    Matrix2<Scalar> inverse_variances = Matrix2<Scalar>::Zero();
+    inverse_variances(0, 0) = Scalar(1) / (eigen.variances(0) * scale);
+    inverse_variances(1, 1) = Scalar(1) / (eigen.variances(1) * scale);
+    covariance = congruence(eigen.axes, inverse_variances);
+  } else {
+    Matrix root;
+    if (!detail::informationInverseRoot(information, Scalar(0), root)) return unusable;
+    covariance = gram(root);
   }
-  const Matrix covariance = root.transpose() * root;
-  return Scalar(0.5) * (covariance + covariance.transpose());
+  return covariance;
 }
 
 /// @brief Fisher information of (x, y, heading): I = sum J_i^T J_i over the whitened residuals of
@@ -82,8 +97,7 @@ template <typename Scalar>
 Matrix3<Scalar> poseInformation(const std::vector<Correspondence<Scalar>>& correspondences, const Pose2<Scalar>& T) {
   Matrix3<Scalar> information = Matrix3<Scalar>::Zero();
   for (const auto& c : correspondences) {
-    const WhitenedResidual<Scalar> whitened = whitenedPointResidual(T, c.p_map, c.p_robot, c.cov_robot, c.cov_map);
-    information += whitened.d_pose.transpose() * whitened.d_pose;
+    information += gram(whitenedPointResidual(T, c.p_map, c.p_robot, c.cov_robot, c.cov_map).d_pose);
   }
   return information;
 }
@@ -102,7 +116,7 @@ void fillPoseQuality(const std::vector<Correspondence<Scalar>>& used, PoseEstima
         whiten(residual, informationSqrt(pointResidualCovariance(T, c.cov_robot, c.cov_map)));
     squared += residual.error.squaredNorm();
     cost += whitened.z.squaredNorm();
-    information += whitened.d_pose.transpose() * whitened.d_pose;
+    information += gram(whitened.d_pose);
   }
   estimate.num_used = static_cast<int>(used.size());
   estimate.rms_residual = used.empty() ? Scalar(0) : std::sqrt(squared / Scalar(used.size()));
@@ -111,3 +125,16 @@ void fillPoseQuality(const std::vector<Correspondence<Scalar>>& used, PoseEstima
 }
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE Matrix2<float> covarianceFromInformation(const Matrix2<float>&);
+COMAP_CORE_INSTANCE Matrix2<double> covarianceFromInformation(const Matrix2<double>&);
+COMAP_CORE_INSTANCE Matrix3<float> covarianceFromInformation(const Matrix3<float>&);
+COMAP_CORE_INSTANCE Matrix3<double> covarianceFromInformation(const Matrix3<double>&);
+COMAP_CORE_INSTANCE Matrix3<float> poseInformation(const std::vector<Correspondence<float>>&, const Pose2<float>&);
+COMAP_CORE_INSTANCE Matrix3<double> poseInformation(const std::vector<Correspondence<double>>&, const Pose2<double>&);
+COMAP_CORE_INSTANCE void fillPoseQuality(const std::vector<Correspondence<float>>&, PoseEstimate<float>&);
+COMAP_CORE_INSTANCE void fillPoseQuality(const std::vector<Correspondence<double>>&, PoseEstimate<double>&);
+}  // namespace comap
+#endif

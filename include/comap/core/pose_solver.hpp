@@ -4,6 +4,7 @@
 
 #include <comap/core/angles.hpp>
 #include <comap/core/correspondence.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/pose_diagnostics.hpp>
 #include <comap/core/pose_estimate.hpp>
@@ -50,7 +51,7 @@ template <typename Scalar, typename Pair>
 Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, const GeometryGate& gate) {
   const std::size_t n = pairs.size();
   if (n < 2) return Error::kTooFewLandmarks;
-  using V = Eigen::Vector2d;
+  using V = Vector2<detail::Wide<Scalar>>;
   const V l0 = pairs.front().p_robot.template cast<double>();
   const V g0 = pairs.front().p_map.template cast<double>();
   double sum_w = 0.0;
@@ -152,3 +153,12 @@ Result<PoseEstimate<Scalar>> solvePose2(const std::vector<Correspondence<Scalar>
 }
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE Result<PoseEstimate<float>> solvePose2(const std::vector<WeightedPointPair<float>>&, const GeometryGate&);
+COMAP_CORE_INSTANCE Result<PoseEstimate<double>> solvePose2(const std::vector<WeightedPointPair<double>>&, const GeometryGate&);
+COMAP_CORE_INSTANCE Result<PoseEstimate<float>> solvePose2(const std::vector<Correspondence<float>>&, const GeometryGate&);
+COMAP_CORE_INSTANCE Result<PoseEstimate<double>> solvePose2(const std::vector<Correspondence<double>>&, const GeometryGate&);
+}  // namespace comap
+#endif

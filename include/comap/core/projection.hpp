@@ -2,6 +2,7 @@
 /// Projection of robot-frame landmarks into the map, with covariance propagation.
 #pragma once
 
+#include <comap/core/instantiation.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/observation.hpp>
 #include <comap/core/pose2.hpp>
@@ -33,12 +34,17 @@ MappedLandmark<Scalar> projectToMap(const PoseEstimate<Scalar>& estimate, const 
   mapped.id = observation.id;
   mapped.p_map = estimate.T_map_robot * observation.p_robot;
   const PointResidual<Scalar> residual = pointResidual(estimate.T_map_robot, mapped.p_map, observation.p_robot);
-  const Matrix2<Scalar> robot_frame =
-      observation.covariance + residual.d_pose * estimate.cov_pose * residual.d_pose.transpose();
+  const Matrix2<Scalar> robot_frame = observation.covariance + congruence(residual.d_pose, estimate.cov_pose);
   const Matrix2<Scalar> rotation = residual.d_point.transpose();  // R
-  mapped.covariance = rotation * robot_frame * rotation.transpose();
-  mapped.covariance = Scalar(0.5) * (mapped.covariance + mapped.covariance.transpose()).eval();
+  mapped.covariance = congruence(rotation, robot_frame);
   return mapped;
 }
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE MappedLandmark<float> projectToMap(const PoseEstimate<float>&, const Observation<float>&);
+COMAP_CORE_INSTANCE MappedLandmark<double> projectToMap(const PoseEstimate<double>&, const Observation<double>&);
+}  // namespace comap
+#endif

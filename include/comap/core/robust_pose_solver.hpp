@@ -4,6 +4,7 @@
 #pragma once
 
 #include <comap/core/correspondence.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/ml_pose_solver.hpp>
 #include <comap/core/pose2.hpp>
@@ -54,8 +55,8 @@ template <typename Scalar> Scalar mahalanobisSquared(const Correspondence<Scalar
 template <typename Scalar>
 Scalar mahalanobisSquared(const Correspondence<Scalar>& c, const Pose2<Scalar>& T, const Matrix3<Scalar>& cov_pose) {
   const PointResidual<Scalar> residual = pointResidual(T, c.p_map, c.p_robot);
-  const Matrix2<Scalar> covariance = pointResidualCovariance(T, c.cov_robot, c.cov_map) +
-                                     residual.d_pose * cov_pose * residual.d_pose.transpose();
+  const Matrix2<Scalar> covariance =
+      pointResidualCovariance(T, c.cov_robot, c.cov_map) + congruence(residual.d_pose, cov_pose);
   return mahalanobisSquared(residual.error, covariance);
 }
 
@@ -262,3 +263,10 @@ Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Sc
 }
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE Result<PoseEstimate<float>> solvePoseRobust(const std::vector<Correspondence<float>>&, const RobustOptions<float>&);
+COMAP_CORE_INSTANCE Result<PoseEstimate<double>> solvePoseRobust(const std::vector<Correspondence<double>>&, const RobustOptions<double>&);
+}  // namespace comap
+#endif

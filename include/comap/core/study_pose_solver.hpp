@@ -1,14 +1,14 @@
 /// @file
-/// The study's pose solver: one pose per pair of known landmarks (4x4 system), averaged over pairs.
+/// The study's pose solver: one pose per pair of known landmarks (its 4x4 system), averaged over pairs.
 #pragma once
 
 #include <comap/core/angles.hpp>
 #include <comap/core/correspondence.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/pose_diagnostics.hpp>
 #include <comap/core/pose_estimate.hpp>
 #include <comap/core/result.hpp>
-
-#include <Eigen/QR>
+#include <comap/core/small_matrix.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -48,19 +48,32 @@ template <typename Scalar> struct StudyPairSolution {
   Matrix4<Scalar> inverse;           ///< A^-1, for the first-order sensitivities of u
 };
 
-/// @brief One pair's system (Romero Salas 2017, Eq. 10), solved by column-pivoting Householder QR:
-///   [-y1 x1 1 0; x1 y1 0 1; -y2 x2 1 0; x2 y2 0 1] (sin, cos, x0, y0)^T = (X1, Y1, X2, Y2)^T
-/// with (x, y) robot-frame and (X, Y) map positions. The caller guarantees a non-coincident pair.
+/// @brief One pair's system (Romero Salas 2017, Eq. 10)
+///   A (sin, cos, x0, y0)^T = (X1, Y1, X2, Y2)^T,  A = [-y1 x1 1 0; x1 y1 0 1; -y2 x2 1 0; x2 y2 0 1]
+/// with (x, y) robot-frame and (X, Y) map positions, solved in closed form (its unique solution for
+/// a non-coincident pair, which the caller guarantees; the study solved it by Eigen's
+/// column-pivoting QR, which gives the same u to rounding): with d = l1 - l2 and
+/// M = [-d_y d_x; d_x d_y] (M^2 = |d|^2 I), (sin, cos) = M (g1 - g2) / |d|^2 and
+/// (x0, y0) = g1 - N1 (sin, cos), N1 = [-y1 x1; x1 y1]; so
+///   A^-1 = [M / |d|^2, -M / |d|^2; I - N1 M / |d|^2, N1 M / |d|^2].
 template <typename Scalar>
 StudyPairSolution<Scalar> solveStudySystem(const Correspondence<Scalar>& first, const Correspondence<Scalar>& second) {
-  Matrix4<Scalar> a;
-  a << -first.p_robot.y(), first.p_robot.x(), 1, 0,
-       first.p_robot.x(), first.p_robot.y(), 0, 1,
-       -second.p_robot.y(), second.p_robot.x(), 1, 0,
-       second.p_robot.x(), second.p_robot.y(), 0, 1;
-  const Eigen::Matrix<Scalar, 4, 1> b(first.p_map.x(), first.p_map.y(), second.p_map.x(), second.p_map.y());
-  const Eigen::ColPivHouseholderQR<Matrix4<Scalar>> qr(a);
-  return {qr.solve(b), qr.solve(Matrix4<Scalar>::Identity())};
+  const Vector2<Scalar> d = first.p_robot - second.p_robot;
+  Matrix2<Scalar> m;
+  m << -d.y(), d.x(), d.x(), d.y();
+  const Matrix2<Scalar> m_scaled = m / d.squaredNorm();
+  Matrix2<Scalar> n1;
+  n1 << -first.p_robot.y(), first.p_robot.x(), first.p_robot.x(), first.p_robot.y();
+  const Matrix2<Scalar> n1_m = product(n1, m_scaled);
+  StudyPairSolution<Scalar> solution;
+  solution.inverse << m_scaled(0, 0), m_scaled(0, 1), -m_scaled(0, 0), -m_scaled(0, 1),  //
+      m_scaled(1, 0), m_scaled(1, 1), -m_scaled(1, 0), -m_scaled(1, 1),                   //
+      Scalar(1) - n1_m(0, 0), -n1_m(0, 1), n1_m(0, 0), n1_m(0, 1),                        //
+      -n1_m(1, 0), Scalar(1) - n1_m(1, 1), n1_m(1, 0), n1_m(1, 1);
+  const Vector2<Scalar> sin_cos = product(m_scaled, Vector2<Scalar>(first.p_map - second.p_map));
+  const Vector2<Scalar> lever = product(n1, sin_cos);
+  solution.u << sin_cos.x(), sin_cos.y(), first.p_map.x() - lever.x(), first.p_map.y() - lever.y();
+  return solution;
 }
 
 /// @brief Pose from one pair: x0, y0 of solveStudySystem() and heading = studyHeading(sin, cos) in
@@ -93,15 +106,14 @@ Result<PoseEstimate<Scalar>> solvePoseStudy(const std::vector<Correspondence<Sca
   for (const auto& c : correspondences) {
     if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
   }
-  using Row2 = Eigen::Matrix<Scalar, 1, 2>;
   // Per correspondence k, the summed sensitivities over the pairs it is in, by its robot point
-  // (index 0) and its map point (index 1): of x0 and y0, of the pair headings, and of the pair
-  // headings weighted by cos and sin of them (for the circular mean's derivative).
+  // (index 0) and its map point (index 1): of x0 and y0 (rows), of the pair headings, and of the
+  // pair headings weighted by cos and sin of them (for the circular mean's derivative).
   struct Sensitivity {
     Matrix2<Scalar> position[2] = {Matrix2<Scalar>::Zero(), Matrix2<Scalar>::Zero()};
-    Row2 heading[2] = {Row2::Zero(), Row2::Zero()};
-    Row2 heading_cos[2] = {Row2::Zero(), Row2::Zero()};
-    Row2 heading_sin[2] = {Row2::Zero(), Row2::Zero()};
+    Vector2<Scalar> heading[2] = {Vector2<Scalar>::Zero(), Vector2<Scalar>::Zero()};
+    Vector2<Scalar> heading_cos[2] = {Vector2<Scalar>::Zero(), Vector2<Scalar>::Zero()};
+    Vector2<Scalar> heading_sin[2] = {Vector2<Scalar>::Zero(), Vector2<Scalar>::Zero()};
   };
   std::vector<Sensitivity> sensitivity(n);
   Scalar sum_x = Scalar(0);
@@ -122,10 +134,11 @@ Result<PoseEstimate<Scalar>> solvePoseStudy(const std::vector<Correspondence<Sca
       const Scalar s = solution.u(0);
       const Scalar c = solution.u(1);
       const Scalar heading = studyHeading(s, c);
+      const Scalar cos_heading = std::cos(heading), sin_heading = std::sin(heading);
       sum_x += solution.u(2);
       sum_y += solution.u(3);
-      sum_sin += std::sin(heading);
-      sum_cos += std::cos(heading);
+      sum_sin += sin_heading;
+      sum_cos += cos_heading;
       headings.push_back(heading);
       in_pair[i] = true;
       in_pair[j] = true;
@@ -135,21 +148,25 @@ Result<PoseEstimate<Scalar>> solvePoseStudy(const std::vector<Correspondence<Sca
       const Scalar c_clamped = std::clamp(c, Scalar(-1), Scalar(1));
       const Scalar sine_of_heading = std::max(std::sqrt(Scalar(1) - c_clamped * c_clamped), kStudyMinimumSine<Scalar>);
       const Scalar d_heading_d_cos = (s >= Scalar(0) ? Scalar(-1) : Scalar(1)) / sine_of_heading;
-      const Eigen::Matrix<Scalar, 1, 4> heading_of_u(Scalar(0), d_heading_d_cos, Scalar(0), Scalar(0));
       Matrix2<Scalar> rotation_u;
       rotation_u << c, -s, s, c;
       const std::size_t members[2] = {i, j};
       for (int m = 0; m < 2; ++m) {
-        const Eigen::Matrix<Scalar, 4, 2> by_map = solution.inverse.template middleCols<2>(2 * m);
-        const Eigen::Matrix<Scalar, 4, 2> by_robot = -by_map * rotation_u;
-        const Eigen::Matrix<Scalar, 4, 2>* by[2] = {&by_robot, &by_map};
+        Eigen::Matrix<Scalar, 4, 2> by[2];  // d u / d l_k (robot point), d u / d g_k (map point)
+        for (int row = 0; row < 4; ++row) {
+          for (int column = 0; column < 2; ++column) by[1](row, column) = solution.inverse(row, 2 * m + column);
+        }
+        by[0] = -product(by[1], rotation_u);
         auto& k = sensitivity[members[m]];
         for (int point = 0; point < 2; ++point) {
-          k.position[point] += by[point]->template bottomRows<2>();
-          const Row2 d_heading = heading_of_u * *by[point];
-          k.heading[point] += d_heading;
-          k.heading_cos[point] += std::cos(heading) * d_heading;
-          k.heading_sin[point] += std::sin(heading) * d_heading;
+          for (int column = 0; column < 2; ++column) {
+            k.position[point](0, column) += by[point](2, column);
+            k.position[point](1, column) += by[point](3, column);
+            const Scalar d_heading = d_heading_d_cos * by[point](1, column);  // d h = d h / d cos * d u_1
+            k.heading[point](column) += d_heading;
+            k.heading_cos[point](column) += cos_heading * d_heading;
+            k.heading_sin[point](column) += sin_heading * d_heading;
+          }
         }
       }
     }
@@ -180,17 +197,20 @@ Result<PoseEstimate<Scalar>> solvePoseStudy(const std::vector<Correspondence<Sca
     used.push_back(correspondences[k]);
     const Matrix2<Scalar>* point_covariance[2] = {&correspondences[k].cov_robot, &correspondences[k].cov_map};
     for (int point = 0; point < 2; ++point) {
-      Eigen::Matrix<Scalar, 3, 2> jacobian;
-      jacobian.template topRows<2>() = sensitivity[k].position[point] / count;
       // d atan2(S, C) = (C dS - S dC) / (S^2 + C^2) with dS = sum cos h_p dh_p, dC = -sum sin h_p dh_p.
-      jacobian.row(2) = arithmetic ? Row2(sensitivity[k].heading[point] / count)
-                                   : Row2((sum_cos * sensitivity[k].heading_cos[point] +
-                                           sum_sin * sensitivity[k].heading_sin[point]) / resultant);
-      covariance += jacobian * *point_covariance[point] * jacobian.transpose();
+      Eigen::Matrix<Scalar, 3, 2> jacobian;
+      for (int column = 0; column < 2; ++column) {
+        jacobian(0, column) = sensitivity[k].position[point](0, column) / count;
+        jacobian(1, column) = sensitivity[k].position[point](1, column) / count;
+        jacobian(2, column) = arithmetic ? sensitivity[k].heading[point](column) / count
+                                         : (sum_cos * sensitivity[k].heading_cos[point](column) +
+                                            sum_sin * sensitivity[k].heading_sin[point](column)) / resultant;
+      }
+      covariance += congruence(jacobian, *point_covariance[point]);
     }
   }
   fillPoseQuality(used, estimate);
-  estimate.cov_pose = Scalar(0.5) * (covariance + covariance.transpose());
+  estimate.cov_pose = covariance;
   if (const Status determined = checkGeometry(estimate.cov_pose, options.geometry); !determined) {
     return determined.error();
   }
@@ -206,3 +226,12 @@ Result<PoseEstimate<Scalar>> solvePoseStudy(const KnownLandmarks<Scalar>& known,
 }
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE StudyPairSolution<float> solveStudySystem(const Correspondence<float>&, const Correspondence<float>&);
+COMAP_CORE_INSTANCE StudyPairSolution<double> solveStudySystem(const Correspondence<double>&, const Correspondence<double>&);
+COMAP_CORE_INSTANCE Result<PoseEstimate<float>> solvePoseStudy(const std::vector<Correspondence<float>>&, const StudySolverOptions&);
+COMAP_CORE_INSTANCE Result<PoseEstimate<double>> solvePoseStudy(const std::vector<Correspondence<double>>&, const StudySolverOptions&);
+}  // namespace comap
+#endif

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <comap/core/result.hpp>
+#include <comap/core/small_matrix.hpp>
 #include <comap/core/types.hpp>
 
 #include <cmath>
@@ -10,13 +11,18 @@
 
 namespace comap {
 
-/// @brief ALMath's Transform::from3DRotation(wx, wy, wz) = Rz(wz) * Ry(wy) * Rx(wx) [rad].
+/// @brief ALMath's Transform::from3DRotation(wx, wy, wz) = Rz(wz) * Ry(wy) * Rx(wx) [rad], multiplied
+/// out: [cz cy, cz sy sx - sz cx, cz sy cx + sz sx; sz cy, sz sy sx + cz cx, sz sy cx - cz sx;
+/// -sy, cy sx, cy cx].
 template <typename Scalar> Matrix3<Scalar> from3DRotation(Scalar wx, Scalar wy, Scalar wz) {
   static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
-  using Axis = Eigen::AngleAxis<Scalar>;
-  return (Axis(wz, Vector3<Scalar>::UnitZ()) * Axis(wy, Vector3<Scalar>::UnitY()) *
-          Axis(wx, Vector3<Scalar>::UnitX()))
-      .toRotationMatrix();
+  const Scalar cx = std::cos(wx), sx = std::sin(wx), cy = std::cos(wy), sy = std::sin(wy);
+  const Scalar cz = std::cos(wz), sz = std::sin(wz);
+  Matrix3<Scalar> rotation;
+  rotation << cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx,  //
+      sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx,          //
+      -sy, cy * sx, cy * cx;
+  return rotation;
 }
 
 /// @brief ALMath's transformFromPosition6D: T = [Rz(wz) Ry(wy) Rx(wx) | (x, y, z)], e.g. NAOqi's
@@ -77,7 +83,10 @@ template <typename Scalar> Vector3<Scalar> directionInCamera(Scalar alpha, Scala
 template <typename Scalar>
 Vector3<Scalar> landmarkInRobot(const Isometry3<Scalar>& T_robot_camera, Scalar distance, Scalar alpha,
                                 Scalar beta) {
-  return T_robot_camera * (distance * directionInCamera(alpha, beta));
+  const Matrix3<Scalar> rotation = T_robot_camera.linear();
+  const Vector3<Scalar> along = product(rotation, Vector3<Scalar>(distance * directionInCamera(alpha, beta)));
+  const Vector3<Scalar> translation = T_robot_camera.translation();
+  return {along.x() + translation.x(), along.y() + translation.y(), along.z() + translation.z()};
 }
 
 }  // namespace comap

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 namespace comap {
 
@@ -24,6 +25,11 @@ using LandmarkId = std::int64_t;
 namespace detail {
 template <typename Scalar>
 inline constexpr bool kIsSupportedScalar = std::is_floating_point_v<Scalar>;
+
+/// The type a Scalar computation accumulates in where float would lose too much: double, for float
+/// and double. A dependent name, so that a template computing in it is compiled only when it is
+/// instantiated (Eigen::Vector2d in a template body is compiled wherever the header is included).
+template <typename Scalar> using Wide = decltype(std::declval<Scalar>() + std::declval<double>());
 }  // namespace detail
 
 }  // namespace comap

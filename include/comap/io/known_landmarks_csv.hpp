@@ -2,6 +2,7 @@
 /// Known-landmark files: `id,x,y` rows (map frame, metres) under a header, read into KnownLandmarks.
 #pragma once
 
+#include <comap/core/instantiation.hpp>
 #include <comap/core/known_landmarks.hpp>
 #include <comap/core/result.hpp>
 #include <comap/io/csv.hpp>
@@ -85,3 +86,12 @@ Result<KnownLandmarks<Scalar>, ParseError> readKnownLandmarksCsvFile(const std::
 }
 
 }  // namespace comap::io
+
+#ifdef COMAP_IO_INSTANCE
+namespace comap::io {
+COMAP_IO_INSTANCE Result<KnownLandmarks<float>, ParseError> readKnownLandmarksCsv(std::istream&, const std::string&);
+COMAP_IO_INSTANCE Result<KnownLandmarks<double>, ParseError> readKnownLandmarksCsv(std::istream&, const std::string&);
+COMAP_IO_INSTANCE Result<KnownLandmarks<float>, ParseError> readKnownLandmarksCsvFile(const std::string&);
+COMAP_IO_INSTANCE Result<KnownLandmarks<double>, ParseError> readKnownLandmarksCsvFile(const std::string&);
+}  // namespace comap::io
+#endif

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <comap/core/angles.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/result.hpp>
 #include <comap/io/csv.hpp>
 #include <comap/io/csv_columns.hpp>
@@ -283,3 +284,14 @@ template <typename Scalar> Result<MapCsv<Scalar>, ParseError> readMapCsvFile(con
 }
 
 }  // namespace comap::io
+
+#ifdef COMAP_IO_INSTANCE
+namespace comap::io {
+COMAP_IO_INSTANCE MapCsv<float> mapCsvOf(const SharedMap<float>&);
+COMAP_IO_INSTANCE MapCsv<double> mapCsvOf(const SharedMap<double>&);
+COMAP_IO_INSTANCE void writeMapCsv(const MapCsv<float>&, std::ostream&, const MapCsvOptions&);
+COMAP_IO_INSTANCE void writeMapCsv(const MapCsv<double>&, std::ostream&, const MapCsvOptions&);
+COMAP_IO_INSTANCE Result<MapCsv<float>, ParseError> readMapCsv(std::istream&, const std::string&);
+COMAP_IO_INSTANCE Result<MapCsv<double>, ParseError> readMapCsv(std::istream&, const std::string&);
+}  // namespace comap::io
+#endif

@@ -2,6 +2,7 @@
 /// One robot's observation file: `id,x,y` (robot frame) or `id,range,bearing` rows, optional sigma columns.
 #pragma once
 
+#include <comap/core/instantiation.hpp>
 #include <comap/core/observation.hpp>
 #include <comap/core/result.hpp>
 #include <comap/io/csv.hpp>
@@ -164,3 +165,12 @@ Result<std::vector<Observation<Scalar>>, ParseError> readObservationsCsvFile(con
 }
 
 }  // namespace comap::io
+
+#ifdef COMAP_IO_INSTANCE
+namespace comap::io {
+COMAP_IO_INSTANCE Result<std::vector<Observation<float>>, ParseError> readObservationsCsv(std::istream&, const std::string&, const ObservationsCsvOptions<float>&);
+COMAP_IO_INSTANCE Result<std::vector<Observation<double>>, ParseError> readObservationsCsv(std::istream&, const std::string&, const ObservationsCsvOptions<double>&);
+COMAP_IO_INSTANCE Result<std::vector<Observation<float>>, ParseError> readObservationsCsvFile(const std::string&, const ObservationsCsvOptions<float>&);
+COMAP_IO_INSTANCE Result<std::vector<Observation<double>>, ParseError> readObservationsCsvFile(const std::string&, const ObservationsCsvOptions<double>&);
+}  // namespace comap::io
+#endif

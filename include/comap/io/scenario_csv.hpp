@@ -5,6 +5,7 @@
 
 #include <comap/core/angles.hpp>
 #include <comap/core/geometry.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/result.hpp>
 #include <comap/io/csv.hpp>
 #include <comap/io/file_output.hpp>
@@ -164,3 +165,12 @@ template <typename Scalar> Status writeScenarioCsvFile(const Scenario<Scalar>& s
 }
 
 }  // namespace comap::io
+
+#ifdef COMAP_IO_INSTANCE
+namespace comap::io {
+COMAP_IO_INSTANCE Result<Scenario<float>, ParseError> readScenarioCsv(std::istream&, const std::string&, const ScenarioCsvOptions<float>&);
+COMAP_IO_INSTANCE Result<Scenario<double>, ParseError> readScenarioCsv(std::istream&, const std::string&, const ScenarioCsvOptions<double>&);
+COMAP_IO_INSTANCE void writeScenarioCsv(const Scenario<float>&, std::ostream&);
+COMAP_IO_INSTANCE void writeScenarioCsv(const Scenario<double>&, std::ostream&);
+}  // namespace comap::io
+#endif

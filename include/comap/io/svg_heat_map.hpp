@@ -5,6 +5,7 @@
 
 #include <comap/core/geometry.hpp>
 #include <comap/core/grid.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/result.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/svg.hpp>
@@ -248,3 +249,10 @@ Status writeHeatMapSvgFile(const Grid2<Scalar>& grid, const std::string& path,
 }
 
 }  // namespace comap::io
+
+#ifdef COMAP_IO_INSTANCE
+namespace comap::io {
+COMAP_IO_INSTANCE Result<std::string> heatMapSvgString(const Grid2<float>&, const HeatMapOverlay<float>&, const HeatMapOptions&);
+COMAP_IO_INSTANCE Result<std::string> heatMapSvgString(const Grid2<double>&, const HeatMapOverlay<double>&, const HeatMapOptions&);
+}  // namespace comap::io
+#endif

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <comap/core/geometry.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/result.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/svg.hpp>
@@ -613,3 +614,10 @@ Status writeMapSvgFile(const SharedMap<Scalar>& map, const std::string& path, co
 }
 
 }  // namespace comap::io
+
+#ifdef COMAP_IO_INSTANCE
+namespace comap::io {
+COMAP_IO_INSTANCE Result<std::string> mapSvgString(const SharedMap<float>&, const MapSvgScene<float>&, const MapSvgOptions&);
+COMAP_IO_INSTANCE Result<std::string> mapSvgString(const SharedMap<double>&, const MapSvgScene<double>&, const MapSvgOptions&);
+}  // namespace comap::io
+#endif

@@ -6,6 +6,7 @@
 #include <comap/core/angles.hpp>
 #include <comap/core/correspondence.hpp>
 #include <comap/core/fusion.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/pose_estimate.hpp>
 #include <comap/core/projection.hpp>
@@ -14,7 +15,6 @@
 
 #include <cmath>
 #include <cstddef>
-#include <map>
 #include <vector>
 
 namespace comap {
@@ -35,13 +35,13 @@ namespace detail {
 /// robots it saw.
 template <typename Scalar>
 std::vector<Correspondence<Scalar>> growthCorrespondences(const JointProblem<Scalar>& problem,
-                                                          const std::map<LandmarkId, int>& landmark_index,
+                                                          const LandmarkIndex& landmark_index,
                                                           const JointInitialization<Scalar>& state, std::size_t r) {
   std::vector<Correspondence<Scalar>> correspondences;
   for (const auto& observation : problem.observations[r]) {
     if (const auto* known = problem.known.find(observation.id)) {
       correspondences.push_back({observation.id, observation.p_robot, observation.covariance, known->p_map, known->covariance});
-    } else if (const auto j = static_cast<std::size_t>(landmark_index.at(observation.id)); state.placed[j]) {
+    } else if (const std::size_t j = landmark_index.at(observation.id); state.placed[j]) {
       const auto& mapped = state.placements[j];
       correspondences.push_back({observation.id, observation.p_robot, observation.covariance, mapped.p_map, mapped.covariance});
     }
@@ -83,7 +83,7 @@ bool placeSightedRobot(const JointProblem<Scalar>& problem, const Correspondence
 /// Places every unknown landmark the localized robots see, fused over all of them (fuseMapped).
 /// @return true when a landmark was placed for the first time
 template <typename Scalar>
-bool placeSeenLandmarks(const JointProblem<Scalar>& problem, const std::map<LandmarkId, int>& landmark_index,
+bool placeSeenLandmarks(const JointProblem<Scalar>& problem, const LandmarkIndex& landmark_index,
                         JointInitialization<Scalar>& state) {
   std::vector<std::vector<MappedLandmark<Scalar>>> placements(state.placed.size());
   for (std::size_t r = 0; r < problem.observations.size(); ++r) {
@@ -93,7 +93,7 @@ bool placeSeenLandmarks(const JointProblem<Scalar>& problem, const std::map<Land
     estimate.cov_pose = state.pose_covariances[r];
     for (const auto& observation : problem.observations[r]) {
       if (problem.known.contains(observation.id)) continue;
-      placements[static_cast<std::size_t>(landmark_index.at(observation.id))].push_back(projectToMap(estimate, observation));
+      placements[landmark_index.at(observation.id)].push_back(projectToMap(estimate, observation));
     }
   }
   bool newly_placed = false;
@@ -113,10 +113,10 @@ bool placeSeenLandmarks(const JointProblem<Scalar>& problem, const std::map<Land
 /// robot that a localized one saw is placed there and turned towards a point it sees, and the
 /// unknown landmarks the localized robots see are placed (fused). What stays unreached is left
 /// unlocalized (never given a made-up value): a fleet in which no robot sees 2 known landmarks
-/// stays so even where the whole problem would determine it. @p landmark_index maps each unknown
-/// id to its index (id order).
+/// stays so even where the whole problem would determine it. @p landmark_index holds the unknown
+/// ids (id order).
 template <typename Scalar>
-JointInitialization<Scalar> initializeJoint(const JointProblem<Scalar>& problem, const std::map<LandmarkId, int>& landmark_index,
+JointInitialization<Scalar> initializeJoint(const JointProblem<Scalar>& problem, const LandmarkIndex& landmark_index,
                                             const RobustOptions<Scalar>& options) {
   const std::size_t robot_count = problem.observations.size();
   JointInitialization<Scalar> state;
@@ -147,3 +147,10 @@ JointInitialization<Scalar> initializeJoint(const JointProblem<Scalar>& problem,
 }
 
 }  // namespace comap
+
+#ifdef COMAP_MAP_INSTANCE
+namespace comap {
+COMAP_MAP_INSTANCE JointInitialization<float> initializeJoint(const JointProblem<float>&, const LandmarkIndex&, const RobustOptions<float>&);
+COMAP_MAP_INSTANCE JointInitialization<double> initializeJoint(const JointProblem<double>&, const LandmarkIndex&, const RobustOptions<double>&);
+}  // namespace comap
+#endif

@@ -10,8 +10,10 @@
 #include <comap/core/robust_pose_solver.hpp>
 #include <comap/core/types.hpp>
 
+#include <algorithm>
 #include <cstddef>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace comap {
@@ -22,6 +24,32 @@ template <typename Scalar> struct RobotSighting {
   std::size_t target = 0;
   Vector2<Scalar> p_robot = Vector2<Scalar>::Zero();
   Matrix2<Scalar> covariance = Matrix2<Scalar>::Identity();
+};
+
+/// The unknown landmark ids of a joint problem in ascending order, each with its index there.
+class LandmarkIndex {
+ public:
+  /// @param ids any order, repeats allowed
+  explicit LandmarkIndex(std::vector<LandmarkId> ids) : ids_(std::move(ids)) {
+    std::sort(ids_.begin(), ids_.end());
+    ids_.erase(std::unique(ids_.begin(), ids_.end()), ids_.end());
+  }
+  /// @return the index of @p id, or -1 when it is not one of the ids
+  int find(LandmarkId id) const {
+    const auto found = std::lower_bound(ids_.begin(), ids_.end(), id);
+    return found != ids_.end() && *found == id ? static_cast<int>(found - ids_.begin()) : -1;
+  }
+  /// The index of @p id, which must be one of the ids.
+  std::size_t at(LandmarkId id) const {
+    const int index = find(id);
+    COMAP_ASSERT(index >= 0);
+    return static_cast<std::size_t>(index);
+  }
+  std::size_t size() const { return ids_.size(); }
+  const std::vector<LandmarkId>& ids() const { return ids_; }
+
+ private:
+  std::vector<LandmarkId> ids_;
 };
 
 /// A joint problem: the known landmarks, each robot's landmark observations (robot frame), and

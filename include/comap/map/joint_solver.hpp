@@ -7,24 +7,24 @@
 #pragma once
 
 #include <comap/core/angles.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/observation.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/pose_estimate.hpp>
 #include <comap/core/projection.hpp>
 #include <comap/core/result.hpp>
+#include <comap/core/small_matrix.hpp>
 #include <comap/core/types.hpp>
 #include <comap/map/joint_initialization.hpp>
 #include <comap/map/joint_problem.hpp>
 
-#include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <map>
 #include <numeric>
 #include <vector>
 
@@ -35,8 +35,8 @@ namespace detail {
 /// every diagonal block of the inverse of a positive definite matrix is; false where rounding broke
 /// that (H^-1 of an ill-conditioned H, e.g. from an observation covariance of condition 1e83).
 template <typename Scalar, int N> bool isPositiveDefinite(const Eigen::Matrix<Scalar, N, N>& block) {
-  if (!block.allFinite()) return false;
-  return Eigen::LLT<Eigen::Matrix<Scalar, N, N>>(block).info() == Eigen::Success;
+  Eigen::Matrix<Scalar, N, N> lower;
+  return block.allFinite() && choleskyLower(block, Scalar(0), lower);
 }
 
 /// @return the first problem in @p problem: kInvalidId, kNonFiniteInput, kInvalidCovariance,
@@ -65,17 +65,15 @@ template <typename Scalar> Status checkJointProblem(const JointProblem<Scalar>& 
   return {};
 }
 
-/// Every unknown landmark id observed, mapped to its index in id order.
-template <typename Scalar> std::map<LandmarkId, int> unknownLandmarkIndex(const JointProblem<Scalar>& problem) {
-  std::map<LandmarkId, int> index;
+/// Every unknown landmark id observed, with its index in id order.
+template <typename Scalar> LandmarkIndex unknownLandmarkIndex(const JointProblem<Scalar>& problem) {
+  std::vector<LandmarkId> ids;
   for (const auto& observations : problem.observations) {
     for (const auto& observation : observations) {
-      if (!problem.known.contains(observation.id)) index.emplace(observation.id, 0);
+      if (!problem.known.contains(observation.id)) ids.push_back(observation.id);
     }
   }
-  int next = 0;
-  for (auto& entry : index) entry.second = next++;
-  return index;
+  return LandmarkIndex(std::move(ids));
 }
 
 /// A placed landmark that one localized robot alone sees is a leaf of the factor graph: its
@@ -89,7 +87,7 @@ template <typename Scalar> struct JointLeaves {
 };
 
 template <typename Scalar>
-JointLeaves<Scalar> findLeaves(const JointProblem<Scalar>& problem, const std::map<LandmarkId, int>& landmark_index,
+JointLeaves<Scalar> findLeaves(const JointProblem<Scalar>& problem, const LandmarkIndex& landmark_index,
                                const JointInitialization<Scalar>& start) {
   JointLeaves<Scalar> leaves;
   leaves.robot.assign(landmark_index.size(), -1);
@@ -99,7 +97,7 @@ JointLeaves<Scalar> findLeaves(const JointProblem<Scalar>& problem, const std::m
     if (!start.localized[r]) continue;
     for (const auto& observation : problem.observations[r]) {
       if (problem.known.contains(observation.id)) continue;
-      const auto j = static_cast<std::size_t>(landmark_index.at(observation.id));
+      const auto j = landmark_index.at(observation.id);
       if (++observers[j] == 1) {
         leaves.robot[j] = static_cast<int>(r);
         leaves.observation[j] = &observation;
@@ -139,7 +137,7 @@ template <typename Scalar> struct JointSystem {
 };
 
 template <typename Scalar>
-JointSystem<Scalar> assembleJoint(const JointProblem<Scalar>& problem, const std::map<LandmarkId, int>& landmark_index,
+JointSystem<Scalar> assembleJoint(const JointProblem<Scalar>& problem, const LandmarkIndex& landmark_index,
                                   const JointInitialization<Scalar>& start, const JointLeaves<Scalar>& leaves) {
   const std::size_t robot_count = problem.observations.size();
   JointSystem<Scalar> system;
@@ -160,7 +158,7 @@ JointSystem<Scalar> assembleJoint(const JointProblem<Scalar>& problem, const std
     if (!start.localized[r]) continue;
     for (const auto& observation : problem.observations[r]) {
       const auto* known = problem.known.find(observation.id);
-      const int landmark = known != nullptr ? -1 : landmark_index.at(observation.id);
+      const int landmark = known != nullptr ? -1 : landmark_index.find(observation.id);
       if (landmark >= 0 && leaves.robot[static_cast<std::size_t>(landmark)] >= 0) {
         ++system.leaves_of[r];
         continue;
@@ -208,8 +206,9 @@ Scalar evaluateJoint(const JointSystem<Scalar>& system, const typename JointSyst
   Scalar cost = Scalar(0);
   std::vector<Eigen::Triplet<Scalar>> triplets;
   if (hessian != nullptr) {
-    triplets.reserve(system.factors.size() * 25);
+    triplets.reserve(system.factors.size() * 25 + static_cast<std::size_t>(system.size));
     gradient->setZero(system.size);
+    for (int i = 0; i < system.size; ++i) triplets.emplace_back(i, i, Scalar(0));  // every diagonal entry, for the damping
   }
   for (const auto& f : system.factors) {
     const int ro = system.robot_offset[static_cast<std::size_t>(f.robot)];
@@ -236,15 +235,16 @@ Scalar evaluateJoint(const JointSystem<Scalar>& system, const typename JointSyst
     if (hessian == nullptr) continue;
     const Scalar irls = inlier ? Scalar(1) : k / norm;
     Eigen::Matrix<Scalar, 2, 5> jacobian;  // by (t_x, t_y, heading | p_x, p_y)
-    jacobian.template leftCols<3>() = whitened.d_pose;
-    jacobian.template rightCols<2>() = whitened.d_point;
+    jacobian << whitened.d_pose(0, 0), whitened.d_pose(0, 1), whitened.d_pose(0, 2), whitened.d_point(0, 0),
+        whitened.d_point(0, 1), whitened.d_pose(1, 0), whitened.d_pose(1, 1), whitened.d_pose(1, 2),
+        whitened.d_point(1, 0), whitened.d_point(1, 1);
     const int columns = po >= 0 ? 5 : 3;
     const auto offsetOf = [&](int column) { return column < 3 ? ro + column : po + column - 3; };
-    const Eigen::Matrix<Scalar, 5, 5> block = irls * jacobian.transpose() * jacobian;
-    const Eigen::Matrix<Scalar, 5, 1> g = irls * jacobian.transpose() * whitened.z;
+    const Eigen::Matrix<Scalar, 5, 5> block = gram(jacobian);
+    const Eigen::Matrix<Scalar, 5, 1> g = transposeProduct(jacobian, whitened.z);
     for (int a = 0; a < columns; ++a) {
-      (*gradient)(offsetOf(a)) += g(a);
-      for (int b = 0; b < columns; ++b) triplets.emplace_back(offsetOf(a), offsetOf(b), block(a, b));
+      (*gradient)(offsetOf(a)) += irls * g(a);
+      for (int b = 0; b < columns; ++b) triplets.emplace_back(offsetOf(a), offsetOf(b), irls * block(a, b));
     }
   }
   if (hessian != nullptr) {
@@ -279,8 +279,12 @@ Result<JointIteration<Scalar>> iterateJoint(JointSystem<Scalar>& system, const J
   Scalar lambda = Scalar(1e-4);
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<Scalar>> ldlt;
   for (; result.iterations < options.max_iterations; ++result.iterations) {
-    Eigen::SparseMatrix<Scalar> damped = result.hessian;
-    for (int i = 0; i < system.size; ++i) damped.coeffRef(i, i) += lambda * std::max(result.hessian.coeff(i, i), Scalar(1e-9));
+    Eigen::SparseMatrix<Scalar> damped = result.hessian;  // + lambda diag(H), every diagonal entry present
+    for (int column = 0; column < damped.outerSize(); ++column) {
+      for (typename Eigen::SparseMatrix<Scalar>::InnerIterator entry(damped, column); entry; ++entry) {
+        if (entry.row() == entry.col()) entry.valueRef() += lambda * std::max(entry.value(), Scalar(1e-9));
+      }
+    }
     ldlt.compute(damped);
     if (ldlt.info() != Eigen::Success) return Error::kNoConvergence;
     Vector candidate = system.x + ldlt.solve(-gradient);
@@ -332,7 +336,8 @@ class JointComponents {
   JointComponents(const JointSystem<Scalar>& system, const JointLeaves<Scalar>& leaves, std::size_t robot_count)
       : robot_count_(static_cast<int>(robot_count)),
         sets_(static_cast<int>(robot_count + leaves.robot.size())),
-        anchored_(robot_count + leaves.robot.size(), false) {
+        anchored_(robot_count + leaves.robot.size(), false),
+        number_of_root_(robot_count + leaves.robot.size(), -1) {
     for (const auto& f : system.factors) {
       if (f.landmark >= 0) sets_.unite(f.robot, robot_count_ + f.landmark);
       if (f.target >= 0) sets_.unite(f.robot, f.target);
@@ -347,19 +352,22 @@ class JointComponents {
 
   int ofRobot(std::size_t r) { return componentOf(static_cast<int>(r)); }
   int ofLandmark(std::size_t j) { return componentOf(robot_count_ + static_cast<int>(j)); }
-  int count() const { return static_cast<int>(number_of_root_.size()); }
+  int count() const { return count_; }
 
  private:
   int componentOf(int variable) {
     const int root = sets_.find(variable);
     if (!anchored_[static_cast<std::size_t>(root)]) return -1;
-    return number_of_root_.emplace(root, static_cast<int>(number_of_root_.size())).first->second;
+    int& number = number_of_root_[static_cast<std::size_t>(root)];
+    if (number < 0) number = count_++;
+    return number;
   }
 
   int robot_count_;
   DisjointSets sets_;
   std::vector<bool> anchored_;
-  std::map<int, int> number_of_root_;
+  std::vector<int> number_of_root_;  ///< per root variable, its component's number; -1 before it is met
+  int count_ = 0;
 };
 
 /// Which marginals solveJoint() computes: the robots and landmarks options.marginals asks for, and
@@ -377,7 +385,7 @@ struct JointMarginalRequest {
 
 template <typename Scalar>
 JointMarginalRequest requestedMarginals(const JointOptions<Scalar>& options, std::size_t robot_count,
-                                        const std::map<LandmarkId, int>& landmark_index, const JointLeaves<Scalar>& leaves) {
+                                        const LandmarkIndex& landmark_index, const JointLeaves<Scalar>& leaves) {
   JointMarginalRequest request;
   request.robot_wanted.assign(robot_count, options.marginals == JointMarginals::kAll ||
                                                options.marginals == JointMarginals::kRobots);
@@ -387,9 +395,7 @@ JointMarginalRequest requestedMarginals(const JointOptions<Scalar>& options, std
       if (r < robot_count) request.robot_wanted[r] = true;
     }
     for (const LandmarkId id : options.marginal_landmarks) {
-      if (const auto found = landmark_index.find(id); found != landmark_index.end()) {
-        request.landmark_wanted[static_cast<std::size_t>(found->second)] = true;
-      }
+      if (const int found = landmark_index.find(id); found >= 0) request.landmark_wanted[static_cast<std::size_t>(found)] = true;
     }
   }
   request.robot_marginal = request.robot_wanted;
@@ -413,15 +419,20 @@ template <typename Scalar> class JointMarginalBlocks {
     Eigen::Matrix<Scalar, N, N> result;
     for (int d = 0; d < N; ++d) {
       unit_(offset + d) = Scalar(1);
-      result.col(d) = ldlt_.solve(unit_).template segment<N>(offset);
+      column_ = ldlt_.solve(unit_);
       unit_(offset + d) = Scalar(0);
+      for (int e = 0; e < N; ++e) result(e, d) = column_(offset + e);
     }
-    return Scalar(0.5) * (result + result.transpose());
+    for (int d = 0; d < N; ++d) {
+      for (int e = 0; e < d; ++e) result(e, d) = result(d, e) = Scalar(0.5) * (result(e, d) + result(d, e));
+    }
+    return result;
   }
 
  private:
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<Scalar>> ldlt_;
   Eigen::Matrix<Scalar, Eigen::Dynamic, 1> unit_;
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> column_;
 };
 
 }  // namespace detail
@@ -447,7 +458,7 @@ template <typename Scalar>
 Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, const JointOptions<Scalar>& options = {}) {
   if (const Status valid = detail::checkJointProblem(problem); !valid) return valid.error();
   const std::size_t robot_count = problem.observations.size();
-  const std::map<LandmarkId, int> landmark_index = detail::unknownLandmarkIndex(problem);
+  const LandmarkIndex landmark_index = detail::unknownLandmarkIndex(problem);
   const JointInitialization<Scalar> start = initializeJoint(problem, landmark_index, options.initialization);
   const detail::JointLeaves<Scalar> leaves = detail::findLeaves(problem, landmark_index, start);
   detail::JointSystem<Scalar> system = detail::assembleJoint(problem, landmark_index, start, leaves);
@@ -456,7 +467,7 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
 
   JointSolution<Scalar> solution;
   solution.robots.resize(robot_count);
-  for (const auto& entry : landmark_index) solution.landmarks.push_back({entry.first});
+  for (const LandmarkId id : landmark_index.ids()) solution.landmarks.push_back({id});
   solution.cost = detail::evaluateJoint<Scalar>(system, system.x, options.huber_scale, nullptr, nullptr, &solution.robots);
   for (std::size_t r = 0; r < robot_count; ++r) solution.robots[r].factors += system.leaves_of[r];
   solution.iterations = iteration->iterations;
@@ -524,3 +535,10 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
 }
 
 }  // namespace comap
+
+#ifdef COMAP_MAP_INSTANCE
+namespace comap {
+COMAP_MAP_INSTANCE Result<JointSolution<float>> solveJoint(const JointProblem<float>&, const JointOptions<float>&);
+COMAP_MAP_INSTANCE Result<JointSolution<double>> solveJoint(const JointProblem<double>&, const JointOptions<double>&);
+}  // namespace comap
+#endif

@@ -12,7 +12,6 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,8 +24,8 @@ enum class AreaPolicy {
   kConstrain,  ///< also replace it by Area::constrain()'s, marked `constrained`, the original kept
 };
 
-/// Unknown landmarks by id while their placements are gathered.
-template <typename Scalar> using PlacementsById = std::map<LandmarkId, UnknownLandmarkEstimate<Scalar>>;
+/// Unknown landmarks while their placements are gathered, sorted by id.
+template <typename Scalar> using PlacementsById = std::vector<UnknownLandmarkEstimate<Scalar>>;
 
 /// @brief Adds robot @p name's placement of @p observation from @p estimate (projectToMap), when it
 /// is finite: a covariance that overflows (an observation or pose covariance near the largest
@@ -37,8 +36,13 @@ void addPlacement(PlacementsById<Scalar>& unknown_by_id, const std::string& name
                   const Observation<Scalar>& observation) {
   const MappedLandmark<Scalar> placement = projectToMap(estimate, observation);
   if (!placement.p_map.allFinite() || !placement.covariance.allFinite()) return;
-  auto& entry = unknown_by_id[observation.id];
-  entry.id = observation.id;
+  auto at = std::lower_bound(unknown_by_id.begin(), unknown_by_id.end(), observation.id,
+                             [](const UnknownLandmarkEstimate<Scalar>& entry, LandmarkId id) { return entry.id < id; });
+  if (at == unknown_by_id.end() || at->id != observation.id) {
+    at = unknown_by_id.insert(at, UnknownLandmarkEstimate<Scalar>{});
+    at->id = observation.id;
+  }
+  auto& entry = *at;
   entry.robots.push_back(name);
   entry.placements.push_back(placement);
 }

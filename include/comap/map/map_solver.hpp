@@ -5,6 +5,7 @@
 
 #include <comap/core/area.hpp>
 #include <comap/core/correspondence.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/ml_pose_solver.hpp>
 #include <comap/core/pose_diagnostics.hpp>
 #include <comap/core/pose_estimate.hpp>
@@ -21,7 +22,6 @@
 #include <cstddef>
 #include <limits>
 #include <optional>
-#include <set>
 #include <utility>
 #include <vector>
 
@@ -106,7 +106,7 @@ MapSolution<Scalar> solveIndependently(const SharedMap<Scalar>& map, const Share
     solution.estimates.push_back(std::move(estimate));
   }
   const Scalar gate = chiSquare2Quantile(options.fusion_gate_probability);
-  for (auto& [id, entry] : unknown_by_id) {
+  for (auto& entry : unknown_by_id) {
     fusePlacements(entry, gate);
     applyArea(entry, options.area, options.area_policy);
     solution.unknown.push_back(std::move(entry));
@@ -116,15 +116,31 @@ MapSolution<Scalar> solveIndependently(const SharedMap<Scalar>& map, const Share
 
 namespace detail {
 
+/// (landmark id, robot index) pairs: observations the fusion gate left out, sorted.
+class LeftOut {
+ public:
+  void insert(LandmarkId id, std::size_t robot) {
+    const auto at = std::lower_bound(pairs_.begin(), pairs_.end(), std::make_pair(id, robot));
+    if (at == pairs_.end() || *at != std::make_pair(id, robot)) pairs_.insert(at, {id, robot});
+  }
+  bool contains(LandmarkId id, std::size_t robot) const {
+    return std::binary_search(pairs_.begin(), pairs_.end(), std::make_pair(id, robot));
+  }
+  bool empty() const { return pairs_.empty(); }
+
+ private:
+  std::vector<std::pair<LandmarkId, std::size_t>> pairs_;
+};
+
 /// The joint problem of @p map without the (landmark id, robot index) observations in @p left_out.
 template <typename Scalar>
-JointProblem<Scalar> jointProblemOf(const SharedMap<Scalar>& map, const std::set<std::pair<LandmarkId, std::size_t>>& left_out) {
+JointProblem<Scalar> jointProblemOf(const SharedMap<Scalar>& map, const LeftOut& left_out) {
   JointProblem<Scalar> problem;
   problem.known = map.knownLandmarks();
   for (std::size_t r = 0; r < map.robots().size(); ++r) {
     problem.observations.emplace_back();
     for (const auto& observation : map.robots()[r].observations) {
-      if (left_out.count({observation.id, r}) == 0) problem.observations.back().push_back(observation);
+      if (!left_out.contains(observation.id, r)) problem.observations.back().push_back(observation);
     }
   }
   problem.sightings = map.sightings();
@@ -173,10 +189,10 @@ PlacementsById<Scalar> placeWithJointPoses(const SharedMap<Scalar>& map, const J
 /// outliers, or, when all of them are, it is a conflict (most certain placement).
 template <typename Scalar>
 void markLeftOut(const SharedMap<Scalar>& map, UnknownLandmarkEstimate<Scalar>& entry,
-                 const std::set<std::pair<LandmarkId, std::size_t>>& left_out) {
+                 const LeftOut& left_out) {
   entry.outliers.clear();
   for (std::size_t k = 0; k < entry.placements.size(); ++k) {
-    if (left_out.count({entry.id, map.robotIndex(entry.robots[k])}) != 0) entry.outliers.push_back(k);
+    if (left_out.contains(entry.id, map.robotIndex(entry.robots[k]))) entry.outliers.push_back(k);
   }
   // All left out (a conflict; or what remains of one whose other robots the second pass lost).
   entry.conflict = !entry.outliers.empty() && entry.outliers.size() == entry.placements.size();
@@ -200,7 +216,7 @@ Result<MapSolution<Scalar>> solveJointly(const SharedMap<Scalar>& map, const Sha
   joint.initialization = options.robust;
   joint.marginals = JointMarginals::kAll;
   const Scalar gate = chiSquare2Quantile(options.fusion_gate_probability);
-  std::set<std::pair<LandmarkId, std::size_t>> left_out;  // (landmark id, robot index) the first pass's gate left out
+  detail::LeftOut left_out;  // what the first pass's gate left out
   MapSolution<Scalar> result;
   result.solver_used = PoseSolver::kJoint;
   PlacementsById<Scalar> unknown_by_id;
@@ -214,29 +230,29 @@ Result<MapSolution<Scalar>> solveJointly(const SharedMap<Scalar>& map, const Sha
       for (auto& landmark : solution->landmarks) landmark.covariance *= factor;
     }
     unknown_by_id = detail::placeWithJointPoses(map, *solution, options, result.estimates);
-    for (auto& [id, entry] : unknown_by_id) {
+    for (auto& entry : unknown_by_id) {
       fusePlacements(entry, gate);
       if (pass == 1) continue;
       for (std::size_t k = 0; k < entry.placements.size(); ++k) {
         const bool outlier = std::find(entry.outliers.begin(), entry.outliers.end(), k) != entry.outliers.end();
-        if (entry.conflict || outlier) left_out.insert({id, map.robotIndex(entry.robots[k])});
+        if (entry.conflict || outlier) left_out.insert(entry.id, map.robotIndex(entry.robots[k]));
       }
     }
     if (pass == 0 && !left_out.empty()) continue;
-    for (auto& [id, entry] : unknown_by_id) {
+    for (auto& entry : unknown_by_id) {
       if (pass == 1) detail::markLeftOut(map, entry, left_out);
       if (entry.conflict) continue;
       const auto& landmarks = solution->landmarks;
-      const auto solved = std::lower_bound(landmarks.begin(), landmarks.end(), id,
+      const auto solved = std::lower_bound(landmarks.begin(), landmarks.end(), entry.id,
                                            [](const JointLandmark<Scalar>& landmark, LandmarkId value) { return landmark.id < value; });
-      if (solved != landmarks.end() && solved->id == id && solved->determined) {
+      if (solved != landmarks.end() && solved->id == entry.id && solved->determined) {
         entry.p_map = solved->p_map;
         entry.covariance = solved->covariance;
       }
     }
     break;
   }
-  for (auto& [id, entry] : unknown_by_id) {
+  for (auto& entry : unknown_by_id) {
     applyArea(entry, options.area, options.area_policy);
     result.unknown.push_back(std::move(entry));
   }
@@ -267,3 +283,14 @@ template <typename Scalar> MapSolution<Scalar> solveMap(const SharedMap<Scalar>&
 }
 
 }  // namespace comap
+
+#ifdef COMAP_MAP_INSTANCE
+namespace comap {
+COMAP_MAP_INSTANCE MapSolution<float> solveIndependently(const SharedMap<float>&, const SharedMapOptions<float>&);
+COMAP_MAP_INSTANCE MapSolution<double> solveIndependently(const SharedMap<double>&, const SharedMapOptions<double>&);
+COMAP_MAP_INSTANCE Result<MapSolution<float>> solveJointly(const SharedMap<float>&, const SharedMapOptions<float>&);
+COMAP_MAP_INSTANCE Result<MapSolution<double>> solveJointly(const SharedMap<double>&, const SharedMapOptions<double>&);
+COMAP_MAP_INSTANCE MapSolution<float> solveMap(const SharedMap<float>&, const SharedMapOptions<float>&);
+COMAP_MAP_INSTANCE MapSolution<double> solveMap(const SharedMap<double>&, const SharedMapOptions<double>&);
+}  // namespace comap
+#endif

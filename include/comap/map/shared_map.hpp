@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <string>
-#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -112,12 +111,15 @@ template <typename Scalar> class SharedMap {
   Status addRobot(const std::string& name, const std::vector<Observation<Scalar>>& observations) {
     if (name.empty()) return Error::kEmptyInput;
     if (findRobot(name) != nullptr) return Error::kDuplicateId;
-    std::unordered_set<LandmarkId> ids;
+    std::vector<LandmarkId> ids;
+    ids.reserve(observations.size());
     for (const auto& observation : observations) {
       if (observation.id == 0) return Error::kInvalidId;
       if (const Status valid = checkObservation(observation); !valid) return valid.error();
-      if (!ids.insert(observation.id).second) return Error::kDuplicateId;
+      ids.push_back(observation.id);
     }
+    std::sort(ids.begin(), ids.end());
+    if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) return Error::kDuplicateId;
     robots_.push_back({name, observations, Error::kRobotNotLocalized});
     solved_ = false;
     return {};
@@ -161,17 +163,14 @@ template <typename Scalar> class SharedMap {
   /// solves jointly.
   bool sharesInformation() const {
     if (!sightings_.empty()) return true;
-    std::unordered_set<LandmarkId> seen;
+    std::vector<LandmarkId> unknown;  // each robot's unknown ids, once per robot (addRobot refuses repeats)
     for (const auto& robot : robots_) {
-      std::unordered_set<LandmarkId> own;
       for (const auto& observation : robot.observations) {
-        if (known_.contains(observation.id)) continue;
-        if (seen.count(observation.id) != 0) return true;
-        own.insert(observation.id);
+        if (!known_.contains(observation.id)) unknown.push_back(observation.id);
       }
-      seen.insert(own.begin(), own.end());
     }
-    return false;
+    std::sort(unknown.begin(), unknown.end());
+    return std::adjacent_find(unknown.begin(), unknown.end()) != unknown.end();
   }
   const KnownLandmarks<Scalar>& knownLandmarks() const { return known_; }
   const std::vector<RobotEntry<Scalar>>& robots() const { return robots_; }

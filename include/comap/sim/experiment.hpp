@@ -4,6 +4,7 @@
 #pragma once
 
 #include <comap/core/angles.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/map/map_solver.hpp>
 #include <comap/sim/pipeline.hpp>
 #include <comap/sim/scenario.hpp>
@@ -153,3 +154,10 @@ inline Result<StudyReportedErrors> studyReportedErrors(int number) {
 }
 
 }  // namespace comap::sim
+
+#ifdef COMAP_SIM_INSTANCE
+namespace comap::sim {
+COMAP_SIM_INSTANCE Result<std::vector<MappingErrors>> runExperiment(const Scenario<float>&, const ExperimentOptions<float>&);
+COMAP_SIM_INSTANCE Result<std::vector<MappingErrors>> runExperiment(const Scenario<double>&, const ExperimentOptions<double>&);
+}  // namespace comap::sim
+#endif

@@ -7,6 +7,7 @@
 #include <comap/core/angles.hpp>
 #include <comap/core/angular_size.hpp>
 #include <comap/core/geometry.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/naomark.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/transform_chain.hpp>
@@ -357,3 +358,10 @@ std::vector<std::vector<MarkDetection<Scalar>>> simulateSweeps(const Pose2<Scala
 }
 
 }  // namespace comap::sim
+
+#ifdef COMAP_SIM_INSTANCE
+namespace comap::sim {
+COMAP_SIM_INSTANCE std::vector<std::vector<MarkDetection<float>>> simulateSweeps(const Pose2<float>&, const std::vector<ScenarioMark<float>>&, const std::vector<Segment2<float>>&, const SweepSimulationOptions<float>&, std::mt19937&);
+COMAP_SIM_INSTANCE std::vector<std::vector<MarkDetection<double>>> simulateSweeps(const Pose2<double>&, const std::vector<ScenarioMark<double>>&, const std::vector<Segment2<double>>&, const SweepSimulationOptions<double>&, std::mt19937&);
+}  // namespace comap::sim
+#endif

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <comap/core/geometry.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/naomark.hpp>
 #include <comap/core/observation.hpp>
 #include <comap/core/sweeps.hpp>
@@ -70,3 +71,12 @@ Result<SharedMap<Scalar>> mapScenario(const Scenario<Scalar>& scenario, const Sw
 }
 
 }  // namespace comap::sim
+
+#ifdef COMAP_SIM_INSTANCE
+namespace comap::sim {
+COMAP_SIM_INSTANCE std::vector<FusedObservation<float>> observeBySweeps(const Pose2<float>&, const std::vector<ScenarioMark<float>>&, const std::vector<Segment2<float>>&, const SweepSimulationOptions<float>&, std::mt19937&, const SweepFusionOptions&);
+COMAP_SIM_INSTANCE std::vector<FusedObservation<double>> observeBySweeps(const Pose2<double>&, const std::vector<ScenarioMark<double>>&, const std::vector<Segment2<double>>&, const SweepSimulationOptions<double>&, std::mt19937&, const SweepFusionOptions&);
+COMAP_SIM_INSTANCE Result<SharedMap<float>> mapScenario(const Scenario<float>&, const SweepSimulationOptions<float>&, std::mt19937&, const SharedMapOptions<float>&);
+COMAP_SIM_INSTANCE Result<SharedMap<double>> mapScenario(const Scenario<double>&, const SweepSimulationOptions<double>&, std::mt19937&, const SharedMapOptions<double>&);
+}  // namespace comap::sim
+#endif

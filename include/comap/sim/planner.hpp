@@ -8,6 +8,7 @@
 #include <comap/core/crlb.hpp>
 #include <comap/core/geometry.hpp>
 #include <comap/core/grid.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/naomark.hpp>
 #include <comap/core/pose_estimate.hpp>
 #include <comap/core/result.hpp>
@@ -120,3 +121,12 @@ Result<Grid2<Scalar>> planLayout(const Scenario<Scalar>& scenario, const LayoutP
 }
 
 }  // namespace comap::sim
+
+#ifdef COMAP_SIM_INSTANCE
+namespace comap::sim {
+COMAP_SIM_INSTANCE Result<Matrix3<float>> predictSweepCovariance(const Pose2<float>&, const std::vector<ScenarioMark<float>>&, const std::vector<Segment2<float>>&, const SweepSimulationOptions<float>&);
+COMAP_SIM_INSTANCE Result<Matrix3<double>> predictSweepCovariance(const Pose2<double>&, const std::vector<ScenarioMark<double>>&, const std::vector<Segment2<double>>&, const SweepSimulationOptions<double>&);
+COMAP_SIM_INSTANCE Result<Grid2<float>> planLayout(const Scenario<float>&, const LayoutPlanOptions<float>&);
+COMAP_SIM_INSTANCE Result<Grid2<double>> planLayout(const Scenario<double>&, const LayoutPlanOptions<double>&);
+}  // namespace comap::sim
+#endif
