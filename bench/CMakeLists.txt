@@ -4,12 +4,12 @@ file(GLOB comap_bench_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_b
 list(REMOVE_ITEM comap_bench_sources "${CMAKE_CURRENT_SOURCE_DIR}/joint_solver_bench.cpp")
 add_executable(comap_bench ${comap_bench_sources})
 target_include_directories(comap_bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(comap_bench PRIVATE comap::comap comap_warnings benchmark::benchmark_main)
+target_link_libraries(comap_bench PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings benchmark::benchmark_main)
 add_test(NAME comap_bench COMMAND comap_bench --benchmark_counters_tabular=true)
 # The joint solver's benchmark counts heap bytes by interposing malloc (heap_counter.cpp), so it
 # is a program of its own: the other benchmarks time the allocator as it is.
 add_executable(comap_joint_bench joint_solver_bench.cpp heap_counter.cpp)
-target_link_libraries(comap_joint_bench PRIVATE comap::comap comap_warnings benchmark::benchmark_main)
+target_link_libraries(comap_joint_bench PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings benchmark::benchmark_main)
 add_test(NAME comap_joint_bench COMMAND comap_joint_bench --benchmark_counters_tabular=true)
 # GCC 12 at -O3 reports false array-bounds / stringop-overread warnings inside Eigen::umeyama's
 # vectorized 2-D means (the peer benchmarked against), not in comap's code.

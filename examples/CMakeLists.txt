@@ -5,22 +5,32 @@ project(comap_examples LANGUAGES CXX)
 
 if(PROJECT_IS_TOP_LEVEL)
   option(COMAP_WITH_NAOQI "Build examples/naoqi against the NAOqi SDK (libqi); fails if not found" OFF)
+  option(COMAP_EXTERN_TEMPLATES "Compile comap's heavy templates once, in comap_instances (comap_add_instances)" ON)
   find_package(comap CONFIG REQUIRED)
   enable_testing()
   add_library(comap_warnings INTERFACE)
   target_compile_options(comap_warnings INTERFACE -Wall -Wextra -Wpedantic)
+  # As a consumer would: comap's heavy templates compiled once, by the function comap installs.
+  if(COMAP_EXTERN_TEMPLATES)
+    comap_add_instances(comap_instances LAYERS core map io sim)
+    set(COMAP_PROGRAM_LIBRARY comap_instances)
+  else()
+    set(COMAP_PROGRAM_LIBRARY comap::comap)
+  endif()
 endif()
+# The tools' command lines (command_line.hpp); the library itself never needs CLI11.
+find_package(CLI11 CONFIG REQUIRED)
 
 add_executable(comap-demo comap_demo.cpp)
-target_link_libraries(comap-demo PRIVATE comap::comap comap_warnings)
+target_link_libraries(comap-demo PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings)
 add_test(NAME comap_demo_run COMMAND comap-demo WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
 
 add_executable(comap-usage usage.cpp)
-target_link_libraries(comap-usage PRIVATE comap::comap comap_warnings)
+target_link_libraries(comap-usage PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings)
 add_test(NAME comap_usage_run COMMAND comap-usage)
 
 add_executable(comap-map comap_map.cpp)
-target_link_libraries(comap-map PRIVATE comap::comap comap_warnings)
+target_link_libraries(comap-map PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 
 # comap_map_test(<name> EXIT <code> ARGS <argument>... [PROGRAM <target, default comap-map>]
 #                [STDOUT <file>] [STDOUT_HAS <text>...]
@@ -103,7 +113,7 @@ comap_map_test(help EXIT 0 ARGS --help STDOUT_HAS "Usage: comap-map --known FILE
 
 # The study's four experiments as Monte Carlo runs (README: "Reproducing the study").
 add_executable(comap-experiments comap_experiments.cpp)
-target_link_libraries(comap-experiments PRIVATE comap::comap comap_warnings)
+target_link_libraries(comap-experiments PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 add_test(NAME comap_experiments_run COMMAND comap-experiments --trials 20)
 add_test(NAME comap_experiments_csv
   COMMAND comap-experiments --trials 5 --format csv --scenario "${CMAKE_CURRENT_SOURCE_DIR}/scenarios/study_exp2.csv")
@@ -114,7 +124,7 @@ set_tests_properties(comap_experiments_bad_scenario PROPERTIES WILL_FAIL TRUE)
 
 # The layout planner: a heat map of the predicted position sigma over the area.
 add_executable(comap-plan comap_plan.cpp)
-target_link_libraries(comap-plan PRIVATE comap::comap comap_warnings)
+target_link_libraries(comap-plan PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 add_test(NAME comap_plan_run
   COMMAND comap-plan "${CMAKE_CURRENT_SOURCE_DIR}/scenarios/study_exp1.csv" --out plan_exp1.svg --cell 0.1
   WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
@@ -124,7 +134,7 @@ set_tests_properties(comap_plan_no_scenario PROPERTIES WILL_FAIL TRUE)
 
 # The MR.CLAM evaluation. Its run on Dataset 7 needs the shared data and is left out without it.
 add_executable(comap-mrclam comap_mrclam.cpp)
-target_link_libraries(comap-mrclam PRIVATE comap::comap comap_warnings)
+target_link_libraries(comap-mrclam PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 set(bad_dataset "${CMAKE_CURRENT_SOURCE_DIR}/data/mrclam_malformed")
 comap_map_test(mrclam_help PROGRAM comap-mrclam EXIT 0 ARGS --help STDOUT_HAS "Usage: comap-mrclam" STDERR_EMPTY)
 comap_map_test(mrclam_no_dataset PROGRAM comap-mrclam EXIT 2 ARGS --split A STDOUT_EMPTY

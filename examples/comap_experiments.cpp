@@ -2,15 +2,16 @@
 // simulated Naomark sweeps, each trial's detections solved by the study's pairwise method and by
 // comap's maximum-likelihood and misread-proof solvers; the mean absolute errors are printed next
 // to what the study measured on real NAOs (its Table 8).
+#include "command_line.hpp"
+
 #include <comap/io/csv.hpp>
 #include <comap/io/scenario_csv.hpp>
 #include <comap/sim/experiment.hpp>
 #include <comap/sim/scenario.hpp>
 
-#include <cerrno>
 #include <cstdio>
+#include <exception>
 #include <cstdlib>
-#include <cstring>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,42 +51,18 @@ struct Arguments {
   bool csv = false;
 };
 
-bool parseInt(const char* text, long long low, long long high, long long& value) {
-  char* end = nullptr;
-  errno = 0;
-  value = std::strtoll(text, &end, 10);
-  return errno == 0 && end != text && *end == '\0' && value >= low && value <= high;
-}
-
-/// Parses argv; prints the problem and returns nullopt on bad arguments (exit 2), or exits 0 on --help.
-std::optional<Arguments> parseArguments(int argc, char** argv) {
-  Arguments arguments;
-  for (int i = 1; i < argc; ++i) {
-    const std::string option = argv[i];
-    if (option == "--help" || option == "-h") {
-      std::fputs(kUsage, stdout);
-      std::exit(0);
-    }
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "comap-experiments: %s needs a value (see --help)\n", option.c_str());
-      return std::nullopt;
-    }
-    const char* value = argv[++i];
-    long long number = 0;
-    if (option == "--trials" && parseInt(value, 1, 100000000, number)) {
-      arguments.trials = static_cast<int>(number);
-    } else if (option == "--seed" && parseInt(value, 0, 4294967295LL, number)) {
-      arguments.seed = static_cast<unsigned>(number);
-    } else if (option == "--scenario") {
-      arguments.scenario_files.push_back(value);
-    } else if (option == "--format" && (std::strcmp(value, "csv") == 0 || std::strcmp(value, "table") == 0)) {
-      arguments.csv = std::strcmp(value, "csv") == 0;
-    } else {
-      std::fprintf(stderr, "comap-experiments: bad option or value: %s %s (see --help)\n", option.c_str(), value);
-      return std::nullopt;
-    }
-  }
-  return arguments;
+/// Parse the command line. @return the exit status to stop with (help printed, or a bad command
+/// line reported), or nothing to go on
+std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& command_line, Arguments& arguments) {
+  CLI::App& app = command_line.app();
+  std::string format = "table";
+  app.add_option("--trials", arguments.trials)->check(CLI::Range(1, 100000000));
+  app.add_option("--seed", arguments.seed);
+  app.add_option("--scenario", arguments.scenario_files);
+  app.add_option("--format", format)->check(CLI::IsMember({"table", "csv"}));
+  if (const auto stop = command_line.parse(argc, argv)) return stop;
+  arguments.csv = format == "csv";
+  return std::nullopt;
 }
 
 /// A scenario to run and, for the study's own four, the number of its experiment.
@@ -128,15 +105,16 @@ bool stderrIsTerminal() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  const auto arguments = parseArguments(argc, argv);
-  if (!arguments) return 2;
+int main(int argc, char** argv) try {
+  tools::CommandLine command_line("comap-experiments", kUsage);
+  Arguments arguments;
+  if (const auto stop = parseArguments(argc, argv, command_line, arguments)) return *stop;
   std::vector<Run> runs;
-  if (arguments->scenario_files.empty()) {
+  if (arguments.scenario_files.empty()) {
     runs = {{comap::sim::studyExperiment1<double>(), 1}, {comap::sim::studyExperiment2<double>(), 2},
             {comap::sim::studyExperiment3<double>(), 3}, {comap::sim::studyExperiment4<double>(), 4}};
   }
-  for (const auto& file : arguments->scenario_files) {
+  for (const auto& file : arguments.scenario_files) {
     auto scenario = comap::io::readScenarioCsvFile<double>(file);
     if (!scenario) {
       std::fprintf(stderr, "%s\n", comap::io::toString(scenario.error()).c_str());
@@ -146,10 +124,10 @@ int main(int argc, char** argv) {
   }
 
   comap::sim::ExperimentOptions<double> options;
-  options.trials = arguments->trials;
-  options.seed = arguments->seed;
+  options.trials = arguments.trials;
+  options.seed = arguments.seed;
   const bool progress = stderrIsTerminal();
-  if (arguments->csv) {
+  if (arguments.csv) {
     std::printf("scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m\n");
   } else {
     std::printf("comap experiments: %d trials per scenario, seed %u; simulated NAO V5, %.3f m marks, %d sweeps,\n"
@@ -178,7 +156,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     const std::string name = run.scenario.name;
-    if (arguments->csv) {
+    if (arguments.csv) {
       for (std::size_t s = 0; s < errors->size(); ++s) {
         const auto& e = (*errors)[s];
         std::printf("%s,%s,%d,%.6f,%.6f,%.6f,%.6f\n", comap::io::quoteCsvField(name).c_str(), methodName(options.solvers[s]), e.trials, e.all_m,
@@ -203,4 +181,7 @@ int main(int argc, char** argv) {
     }
   }
   return 0;
+} catch (const std::exception& error) {  // CLI11 or the standard library, never comap
+  std::fprintf(stderr, "%s: internal error: %s\n", "comap-experiments", error.what());
+  return tools::kExitBadInput;
 }

@@ -1,6 +1,8 @@
 // comap-map: map real robots' observations without writing C++. Reads the known landmarks and one
 // observation file per robot, localizes every robot, places and fuses the unknown landmarks, and
 // writes the study's map CSV (stdout or --out) and, on request, an SVG picture of the map.
+#include "command_line.hpp"
+
 #include <comap/io/csv.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/known_landmarks_csv.hpp>
@@ -10,7 +12,9 @@
 #include <comap/map/map_solver.hpp>
 
 #include <algorithm>
+#include <optional>
 #include <cstdio>
+#include <exception>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,7 +23,7 @@ namespace {
 
 constexpr int kExitMapComplete = 0;
 constexpr int kExitRobotNotLocalized = 1;
-constexpr int kExitBadInput = 2;
+constexpr int kExitBadInput = tools::kExitBadInput;
 constexpr int kExitCannotWrite = 3;
 
 const char* const kHelp = R"(Usage: comap-map --known FILE --robot NAME=FILE [--robot NAME=FILE ...]
@@ -91,94 +95,71 @@ struct Arguments {
   std::string svg_file;
   bool with_std = false;
   int precision = 3;
-  bool help = false;
 };
 
-void complain(const std::string& message) { std::fprintf(stderr, "comap-map: %s\n", message.c_str()); }
-
-/// Parse the command line; on error print why and return false.
-bool parseArguments(int argc, char** argv, Arguments& arguments) {
-  const auto usageError = [](const std::string& message) {
-    complain(message);
-    std::fprintf(stderr, "Try 'comap-map --help'.\n");
-    return false;
-  };
-  for (int i = 1; i < argc; ++i) {
-    std::string option = argv[i];
-    std::string value;
-    bool has_value = false;
-    if (option.rfind("--", 0) == 0) {
-      if (const std::size_t equals = option.find('='); equals != std::string::npos) {
-        value = option.substr(equals + 1);
-        option.resize(equals);
-        has_value = true;
-      }
-    }
-    if (option == "-h" || option == "--help") {
-      arguments.help = true;
-      continue;
-    }
-    if (option == "--with-std") {
-      if (has_value) return usageError("option '--with-std' takes no value");
-      arguments.with_std = true;
-      continue;
-    }
-    if (option == "--joint") {
-      if (has_value) return usageError("option '--joint' takes no value");
-      arguments.solver = comap::PoseSolver::kJoint;
-      continue;
-    }
-    if (option != "--known" && option != "--robot" && option != "--solver" && option != "--out" && option != "--svg" &&
-        option != "--precision") {
-      return usageError("unknown option '" + option + "'");
-    }
-    if (!has_value) {
-      if (i + 1 >= argc) return usageError("option '" + option + "' needs a value");
-      value = argv[++i];
-    }
-    if (value.empty()) return usageError("option '" + option + "' needs a non-empty value");
-    if (option == "--known") {
-      if (!arguments.known_file.empty()) return usageError("option '--known' given twice");
-      arguments.known_file = value;
-    } else if (option == "--robot") {
-      const std::size_t equals = value.find('=');
-      if (equals == std::string::npos || equals == 0 || equals + 1 == value.size()) {
-        return usageError("'--robot " + value + "': expected NAME=FILE");
-      }
-      RobotArgument robot{value.substr(0, equals), value.substr(equals + 1)};
-      const bool taken = std::any_of(arguments.robots.begin(), arguments.robots.end(),
-                                     [&](const RobotArgument& other) { return other.name == robot.name; });
-      if (taken) return usageError("robot name '" + robot.name + "' given twice");
-      arguments.robots.push_back(robot);
-    } else if (option == "--solver") {
-      bool known = false;
-      for (const auto solver : {comap::PoseSolver::kAuto, comap::PoseSolver::kJoint, comap::PoseSolver::kMaximumLikelihood,
-                                comap::PoseSolver::kClosedForm, comap::PoseSolver::kStudyPairwise, comap::PoseSolver::kRobust}) {
-        if (value == comap::toString(solver)) {
-          arguments.solver = solver;
-          known = true;
-        }
-      }
-      if (!known) return usageError("unknown solver '" + value + "' (expected auto, joint, ml, closed, pairwise or robust)");
-    } else if (option == "--precision") {
-      if (value.size() != 1 || value[0] < '0' || value[0] > '9') {
-        return usageError("'--precision " + value + "': expected a digit from 0 to 9");
-      }
-      arguments.precision = value[0] - '0';
-    } else if (option == "--out") {
-      arguments.out_file = value;
-    } else {
-      arguments.svg_file = value;
+/// Parse the command line. @return the exit status to stop with (help printed, or a bad command
+/// line reported), or nothing to go on
+std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& command_line, Arguments& arguments) {
+  CLI::App& app = command_line.app();
+  std::vector<std::string> known, robots;
+  std::string solver;
+  bool joint = false;
+  app.add_option("--known", known);
+  app.add_option("--robot", robots);
+  app.add_option("--solver", solver);
+  app.add_flag("--joint", joint);
+  app.add_option("--out", arguments.out_file);
+  app.add_option("--svg", arguments.svg_file);
+  app.add_flag("--with-std", arguments.with_std);
+  std::string precision;
+  app.add_option("--precision", precision);
+  if (const auto stop = command_line.parse(argc, argv)) return stop;
+  if (known.size() > 1) return command_line.fail("option '--known' given twice");
+  for (const std::string* value : {&arguments.out_file, &arguments.svg_file}) {
+    if (value->empty() && (value == &arguments.out_file ? app.count("--out") : app.count("--svg")) > 0) {
+      return command_line.fail(std::string("option '") + (value == &arguments.out_file ? "--out" : "--svg") +
+                               "' needs a non-empty value");
     }
   }
-  if (arguments.help) return true;
-  if (arguments.known_file.empty()) return usageError("missing '--known FILE'");
-  if (arguments.robots.empty()) return usageError("missing '--robot NAME=FILE'");
+  if (!known.empty()) arguments.known_file = known.front();
+  for (const std::string& value : robots) {
+    const std::size_t equals = value.find('=');
+    if (equals == std::string::npos || equals == 0 || equals + 1 == value.size()) {
+      return command_line.fail("'--robot " + value + "': expected NAME=FILE");
+    }
+    RobotArgument robot{value.substr(0, equals), value.substr(equals + 1)};
+    const bool taken = std::any_of(arguments.robots.begin(), arguments.robots.end(),
+                                   [&](const RobotArgument& other) { return other.name == robot.name; });
+    if (taken) return command_line.fail("robot name '" + robot.name + "' given twice");
+    arguments.robots.push_back(robot);
+  }
+  if (!solver.empty()) {
+    bool found = false;
+    for (const auto candidate : {comap::PoseSolver::kAuto, comap::PoseSolver::kJoint, comap::PoseSolver::kMaximumLikelihood,
+                                 comap::PoseSolver::kClosedForm, comap::PoseSolver::kStudyPairwise, comap::PoseSolver::kRobust}) {
+      if (solver == comap::toString(candidate)) {
+        arguments.solver = candidate;
+        found = true;
+      }
+    }
+    if (!found) return command_line.fail("unknown solver '" + solver + "' (expected auto, joint, ml, closed, pairwise or robust)");
+  }
+  if (joint) arguments.solver = comap::PoseSolver::kJoint;
+  if (app.count("--precision") > 0) {
+    if (precision.size() != 1 || precision[0] < '0' || precision[0] > '9') {
+      return command_line.fail("'--precision " + precision + "': expected a digit from 0 to 9");
+    }
+    arguments.precision = precision[0] - '0';
+  }
+  if (arguments.known_file.empty()) return command_line.fail("missing '--known FILE'");
+  if (arguments.robots.empty()) return command_line.fail("missing '--robot NAME=FILE'");
   if (!arguments.out_file.empty() && arguments.out_file == arguments.svg_file) {
-    return usageError("'--out' and '--svg' name the same file");
+    return command_line.fail("'--out' and '--svg' name the same file");
   }
-  return true;
+  return std::nullopt;
 }
+
+void complain(const std::string& message) { std::fprintf(stderr, "comap-map: %s\n", message.c_str()); }
 
 std::string joinIds(const std::vector<comap::LandmarkId>& ids) {
   std::string text;
@@ -239,13 +220,10 @@ bool reportRobots(const comap::SharedMap<double>& map, const std::vector<RobotAr
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
+  tools::CommandLine command_line("comap-map", kHelp);
   Arguments arguments;
-  if (!parseArguments(argc, argv, arguments)) return kExitBadInput;
-  if (arguments.help) {
-    std::fputs(kHelp, stdout);
-    return kExitMapComplete;
-  }
+  if (const auto stop = parseArguments(argc, argv, command_line, arguments)) return *stop;
 
   comap::SharedMap<double> map;
   const auto known = comap::io::readKnownLandmarksCsvFile<double>(arguments.known_file);
@@ -308,4 +286,7 @@ int main(int argc, char** argv) {
     }
   }
   return all_localized ? kExitMapComplete : kExitRobotNotLocalized;
+} catch (const std::exception& error) {  // CLI11 or the standard library, never comap
+  std::fprintf(stderr, "%s: internal error: %s\n", "comap-map", error.what());
+  return tools::kExitBadInput;
 }

@@ -2,6 +2,8 @@
 // robot that saw 3+ landmarks is a snapshot; the robot is localized from the landmarks the split
 // calls known, the others are mapped and fused over all snapshots, and everything is scored
 // against the Vicon groundtruth. --calibrate fits the range-bearing noise model instead.
+#include "command_line.hpp"
+
 #include <comap/core/angles.hpp>
 #include <comap/io/file_output.hpp>
 #include <comap/io/map_csv.hpp>
@@ -13,6 +15,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -21,7 +24,7 @@
 namespace {
 
 constexpr int kExitOk = 0;
-constexpr int kExitBadInput = 2;
+constexpr int kExitBadInput = tools::kExitBadInput;
 constexpr int kExitCannotWrite = 3;
 
 const char* const kHelp = R"(Usage: comap-mrclam --dataset DIR [--dataset DIR ...] [--split A|B|both]
@@ -62,84 +65,58 @@ struct Arguments {
   std::vector<comap::io::MrclamSplit> splits{comap::io::MrclamSplit::kA};
   std::vector<comap::PoseSolver> solvers{comap::PoseSolver::kRobust};
   std::string noise_from, format = "table", svg, map_csv;
-  bool calibrate = false, help = false;
+  bool calibrate = false;
 };
 
-/// @return false (after saying why) on a bad command line
-bool parseArguments(int argc, char** argv, Arguments& arguments) {
+/// Parse the command line. @return the exit status to stop with (help printed, or a bad command
+/// line reported), or nothing to go on
+std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& command_line, Arguments& arguments) {
   using comap::PoseSolver;
-  for (int i = 1; i < argc; ++i) {
-    const std::string option = argv[i];
-    const auto value = [&](std::string& out) {
-      if (i + 1 >= argc) {
-        complain(option + " needs a value");
-        return false;
-      }
-      out = argv[++i];
-      return true;
-    };
-    std::string text;
-    if (option == "-h" || option == "--help") {
-      arguments.help = true;
-    } else if (option == "--calibrate") {
-      arguments.calibrate = true;
-    } else if (option == "--dataset") {
-      if (!value(text)) return false;
-      arguments.datasets.push_back(text);
-    } else if (option == "--split") {
-      if (!value(text)) return false;
-      if (text == "A" || text == "a") {
-        arguments.splits = {comap::io::MrclamSplit::kA};
-      } else if (text == "B" || text == "b") {
-        arguments.splits = {comap::io::MrclamSplit::kB};
-      } else if (text == "both") {
-        arguments.splits = {comap::io::MrclamSplit::kA, comap::io::MrclamSplit::kB};
-      } else {
-        complain("--split must be A, B or both, not '" + text + "'");
-        return false;
-      }
-    } else if (option == "--solver") {
-      if (!value(text)) return false;
-      const std::vector<PoseSolver> all{PoseSolver::kRobust, PoseSolver::kMaximumLikelihood, PoseSolver::kClosedForm,
-                                        PoseSolver::kStudyPairwise, PoseSolver::kJoint};
-      arguments.solvers.clear();
-      for (const PoseSolver solver : all) {
-        if (text == "all" || text == comap::toString(solver)) arguments.solvers.push_back(solver);
-      }
-      if (arguments.solvers.empty()) {
-        complain("--solver must be robust, ml, closed, pairwise, joint or all, not '" + text + "'");
-        return false;
-      }
-    } else if (option == "--joint") {
-      arguments.solvers = {PoseSolver::kJoint};
-    } else if (option == "--noise-from") {
-      if (!value(arguments.noise_from)) return false;
-    } else if (option == "--format") {
-      if (!value(arguments.format)) return false;
-      if (arguments.format != "table" && arguments.format != "csv") {
-        complain("--format must be table or csv, not '" + arguments.format + "'");
-        return false;
-      }
-    } else if (option == "--svg") {
-      if (!value(arguments.svg)) return false;
-    } else if (option == "--map-csv") {
-      if (!value(arguments.map_csv)) return false;
+  CLI::App& app = command_line.app();
+  std::string split, solver;
+  bool joint = false;
+  app.add_option("--dataset", arguments.datasets);
+  app.add_option("--split", split);
+  app.add_option("--solver", solver);
+  app.add_flag("--joint", joint);
+  app.add_option("--noise-from", arguments.noise_from);
+  app.add_option("--format", arguments.format);
+  app.add_option("--svg", arguments.svg);
+  app.add_option("--map-csv", arguments.map_csv);
+  app.add_flag("--calibrate", arguments.calibrate);
+  if (const auto stop = command_line.parse(argc, argv)) return stop;
+  if (app.count("--split") > 0) {
+    if (split == "A" || split == "a") {
+      arguments.splits = {comap::io::MrclamSplit::kA};
+    } else if (split == "B" || split == "b") {
+      arguments.splits = {comap::io::MrclamSplit::kB};
+    } else if (split == "both") {
+      arguments.splits = {comap::io::MrclamSplit::kA, comap::io::MrclamSplit::kB};
     } else {
-      complain("unknown option '" + option + "' (see --help)");
-      return false;
+      return command_line.fail("--split must be A, B or both, not '" + split + "'");
     }
   }
-  if (arguments.help) return true;
-  if (arguments.datasets.empty()) {
-    complain("--dataset DIR is required (see --help)");
-    return false;
+  if (app.count("--solver") > 0) {
+    const std::vector<PoseSolver> all{PoseSolver::kRobust, PoseSolver::kMaximumLikelihood, PoseSolver::kClosedForm,
+                                      PoseSolver::kStudyPairwise, PoseSolver::kJoint};
+    arguments.solvers.clear();
+    for (const PoseSolver candidate : all) {
+      if (solver == "all" || solver == comap::toString(candidate)) arguments.solvers.push_back(candidate);
+    }
+    if (arguments.solvers.empty()) {
+      return command_line.fail("--solver must be robust, ml, closed, pairwise, joint or all, not '" + solver + "'");
+    }
   }
+  if (joint) arguments.solvers = {PoseSolver::kJoint};
+  if (arguments.format != "table" && arguments.format != "csv") {
+    return command_line.fail("--format must be table or csv, not '" + arguments.format + "'");
+  }
+  if (arguments.datasets.empty()) return command_line.fail("--dataset DIR is required");
   const bool one_run = arguments.datasets.size() == 1 && arguments.splits.size() == 1 && arguments.solvers.size() == 1;
   if ((!arguments.svg.empty() || !arguments.map_csv.empty()) && !one_run && !arguments.calibrate) {
-    complain("--svg and --map-csv need one dataset, one split and one solver");
-    return false;
+    return command_line.fail("--svg and --map-csv need one dataset, one split and one solver");
   }
-  return true;
+  return std::nullopt;
 }
 
 /// The dataset's name in tables: its folder's last component.
@@ -218,13 +195,10 @@ comap::Result<std::string> mapSvg(const comap::io::MrclamDataset& dataset, const
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
+  tools::CommandLine command_line("comap-mrclam", kHelp);
   Arguments arguments;
-  if (!parseArguments(argc, argv, arguments)) return kExitBadInput;
-  if (arguments.help) {
-    std::fputs(kHelp, stdout);
-    return kExitOk;
-  }
+  if (const auto stop = parseArguments(argc, argv, command_line, arguments)) return *stop;
   // Every dataset is read before anything is printed or written.
   std::vector<comap::io::MrclamDataset> datasets;
   for (const auto& folder : arguments.datasets) {
@@ -320,4 +294,7 @@ int main(int argc, char** argv) {
     printTable(rows);
   }
   return kExitOk;
+} catch (const std::exception& error) {  // CLI11 or the standard library, never comap
+  std::fprintf(stderr, "%s: internal error: %s\n", "comap-mrclam", error.what());
+  return tools::kExitBadInput;
 }

@@ -2,17 +2,20 @@
 // standard deviation (Cramer-Rao bound after the NAO's head sweeps, with the simulator's field of
 // view, detection range, tilt limit and walls) of a robot at every point of the area, as an SVG
 // heat map, and the figure at each of the scenario's robots.
+#include "command_line.hpp"
+
 #include <comap/io/scenario_csv.hpp>
 #include <comap/io/svg_heat_map.hpp>
 #include <comap/sim/planner.hpp>
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <algorithm>
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -45,90 +48,56 @@ struct Arguments {
   int sweeps = 3;
 };
 
-bool parseNumber(const char* text, double& value) {
-  char* end = nullptr;
-  errno = 0;
-  value = std::strtod(text, &end);
-  return errno == 0 && end != text && *end == '\0' && std::isfinite(value);
-}
-
-std::optional<Arguments> parseArguments(int argc, char** argv) {
-  Arguments arguments;
-  for (int i = 1; i < argc; ++i) {
-    const std::string option = argv[i];
-    if (option == "--help" || option == "-h") {
-      std::fputs(kUsage, stdout);
-      std::exit(0);
-    }
-    if (option.rfind("--", 0) != 0) {
-      if (!arguments.scenario.empty()) {
-        std::fprintf(stderr, "comap-plan: one scenario file only (see --help)\n");
-        return std::nullopt;
-      }
-      arguments.scenario = option;
-      continue;
-    }
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "comap-plan: %s needs a value (see --help)\n", option.c_str());
-      return std::nullopt;
-    }
-    const std::string value = argv[++i];
-    double number = 0.0;
-    bool good = true;
-    if (option == "--out") {
-      arguments.out = value;
-    } else if (option == "--cell") {
-      good = parseNumber(value.c_str(), number) && number >= 0.005 && number <= 10.0;
-      arguments.cell = number;
-    } else if (option == "--heading") {
-      good = parseNumber(value.c_str(), number);
-      arguments.heading = number;
-    } else if (option == "--camera") {
-      good = value == "v5" || value == "v6";
-      arguments.v6 = value == "v6";
-    } else if (option == "--sweeps") {
-      good = parseNumber(value.c_str(), number) && number >= 1 && number <= 100 && number == std::floor(number);
-      arguments.sweeps = static_cast<int>(number);
-    } else {
-      good = false;
-    }
-    if (!good) {
-      std::fprintf(stderr, "comap-plan: bad option or value: %s %s (see --help)\n", option.c_str(), value.c_str());
-      return std::nullopt;
-    }
-  }
-  if (arguments.scenario.empty()) {
-    std::fprintf(stderr, "comap-plan: no scenario file (see --help)\n");
-    return std::nullopt;
-  }
-  return arguments;
+/// Parse the command line. @return the exit status to stop with (help printed, or a bad command
+/// line reported), or nothing to go on
+std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& command_line, Arguments& arguments) {
+  CLI::App& app = command_line.app();
+  std::vector<std::string> scenarios;
+  std::string camera;
+  double heading = 0.0;
+  app.add_option("scenario", scenarios);
+  app.add_option("--out", arguments.out);
+  app.add_option("--cell", arguments.cell)->check(CLI::Range(0.005, 10.0));
+  app.add_option("--heading", heading)->check(CLI::Validator([](const std::string& text) {
+    return std::isfinite(std::strtod(text.c_str(), nullptr)) ? std::string() : std::string("not a finite number");
+  }, "NUMBER"));
+  app.add_option("--camera", camera)->check(CLI::IsMember({"v5", "v6"}));
+  app.add_option("--sweeps", arguments.sweeps)->check(CLI::Range(1, 100));
+  if (const auto stop = command_line.parse(argc, argv)) return stop;
+  if (scenarios.size() > 1) return command_line.fail("one scenario file only");
+  if (scenarios.empty()) return command_line.fail("no scenario file");
+  arguments.scenario = scenarios.front();
+  if (app.count("--heading") > 0) arguments.heading = heading;
+  arguments.v6 = camera == "v6";
+  return std::nullopt;
 }
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  const auto arguments = parseArguments(argc, argv);
-  if (!arguments) return 2;
-  const auto scenario = comap::io::readScenarioCsvFile<double>(arguments->scenario);
+int main(int argc, char** argv) try {
+  tools::CommandLine command_line("comap-plan", kUsage);
+  Arguments arguments;
+  if (const auto stop = parseArguments(argc, argv, command_line, arguments)) return *stop;
+  const auto scenario = comap::io::readScenarioCsvFile<double>(arguments.scenario);
   if (!scenario) {
     std::fprintf(stderr, "%s\n", comap::io::toString(scenario.error()).c_str());
     return 2;
   }
   comap::sim::LayoutPlanOptions<double> options;
-  options.cell_size = arguments->cell;
-  options.sensing.num_sweeps = arguments->sweeps;
-  if (arguments->v6) options.sensing.camera = comap::sim::naoV6TopCamera<double>();
-  options.heading = arguments->heading ? *arguments->heading
+  options.cell_size = arguments.cell;
+  options.sensing.num_sweeps = arguments.sweeps;
+  if (arguments.v6) options.sensing.camera = comap::sim::naoV6TopCamera<double>();
+  options.heading = arguments.heading ? *arguments.heading
                     : scenario->robots.empty() ? comap::pi<double> / 2.0
                                                : scenario->robots.front().T_map_robot.heading;
   const auto grid = comap::sim::planLayout(*scenario, options);
   if (!grid) {
-    std::fprintf(stderr, "comap-plan: %s: %s\n", arguments->scenario.c_str(), comap::toString(grid.error()));
+    std::fprintf(stderr, "comap-plan: %s: %s\n", arguments.scenario.c_str(), comap::toString(grid.error()));
     return 2;
   }
 
   std::printf("%s: predicted position sigma (Cramer-Rao bound, %d sweeps, %s camera)\n", scenario->name.c_str(),
-              options.sensing.num_sweeps, arguments->v6 ? "V6" : "V5");
+              options.sensing.num_sweeps, arguments.v6 ? "V6" : "V5");
   for (const auto& robot : scenario->robots) {
     const auto sigma = comap::sim::predictPositionSigma(robot.T_map_robot, scenario->known, scenario->walls, options.sensing);
     if (sigma) {
@@ -171,10 +140,13 @@ int main(int argc, char** argv) {
   svg.value_label = "position sigma [m]";
   svg.missing_label = "no prediction";
   svg.value_decimals = 3;
-  if (const comap::Status written = comap::io::writeHeatMapSvgFile(*grid, arguments->out, overlay, svg); !written) {
-    std::fprintf(stderr, "comap-plan: %s: %s\n", arguments->out.c_str(), comap::toString(written.error()));
+  if (const comap::Status written = comap::io::writeHeatMapSvgFile(*grid, arguments.out, overlay, svg); !written) {
+    std::fprintf(stderr, "comap-plan: %s: %s\n", arguments.out.c_str(), comap::toString(written.error()));
     return 3;
   }
-  std::printf("heat map written to %s\n", arguments->out.c_str());
+  std::printf("heat map written to %s\n", arguments.out.c_str());
   return 0;
+} catch (const std::exception& error) {  // CLI11 or the standard library, never comap
+  std::fprintf(stderr, "%s: internal error: %s\n", "comap-plan", error.what());
+  return tools::kExitBadInput;
 }

@@ -9,15 +9,20 @@ set(COMAP_FUZZ_SECONDS 30 CACHE STRING "How long ctest runs each fuzz target [s]
 # on replay, and a pass does not hinge on luck. Long campaigns run the targets by hand, seeds free.
 set(COMAP_FUZZ_SEED 1 CACHE STRING "libFuzzer's -seed for the ctest runs (0: a new one each run)")
 
+# comap's heavy templates compiled once, instrumented as the targets are (coverage and sanitizers).
+set(comap_fuzz_flags -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+comap_add_instances(comap_fuzz_instances LAYERS core map io sim)
+target_compile_options(comap_fuzz_instances PRIVATE -fsanitize=fuzzer-no-link ${comap_fuzz_flags})
+target_link_libraries(comap_fuzz_instances PRIVATE comap_warnings)
+
 file(GLOB comap_fuzz_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp")
 foreach(source IN LISTS comap_fuzz_sources)
   get_filename_component(name "${source}" NAME_WE)
   string(REGEX REPLACE "_fuzz$" "" name "${name}")
   add_executable(fuzz_${name} "${source}")
   target_include_directories(fuzz_${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/tests")
-  target_link_libraries(fuzz_${name} PRIVATE comap::comap comap_warnings)
-  target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-                                              -fno-omit-frame-pointer)
+  target_link_libraries(fuzz_${name} PRIVATE comap_fuzz_instances comap_warnings)
+  target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer ${comap_fuzz_flags})
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   set(scratch "${CMAKE_CURRENT_BINARY_DIR}/corpus/${name}")
   file(MAKE_DIRECTORY "${scratch}" "${CMAKE_CURRENT_BINARY_DIR}/findings")

@@ -7,7 +7,6 @@
 #include <doctest/doctest.h>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include <cmath>
@@ -294,11 +293,11 @@ TEST_CASE("solveJoint says what is wrong with its input") {
 
 namespace {
 
-/// Finite, with every eigenvalue positive.
+/// Finite and symmetric, with a Cholesky factorization (Eigen's, independent of comap's): positive definite.
 template <typename Matrix> bool positiveDefinite(const Matrix& m) {
-  if (!m.allFinite()) return false;
-  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(m, Eigen::EigenvaluesOnly);
-  return eigen.info() == Eigen::Success && eigen.eigenvalues().minCoeff() > 0;
+  if (!m.allFinite() || !m.isApprox(m.transpose())) return false;
+  const Eigen::LLT<Matrix> llt(m);
+  return llt.info() == Eigen::Success;
 }
 
 }  // namespace

@@ -298,10 +298,10 @@ template <typename Scalar> class Area {
     const Scalar scale = covariance.trace();
     if (!(scale > Scalar(0))) return Error::kInvalidCovariance;
     if (const Status valid = checkCovariance(Matrix2<Scalar>(covariance / scale)); !valid) return valid.error();
-    const Matrix2<detail::Wide<Scalar>> in_double = covariance.template cast<double>();
-    const Matrix2<detail::Wide<Scalar>> root = informationSqrt(in_double);
+    using Real = detail::Wide<Scalar>;
+    const Matrix2<Real> root = informationSqrt<Real>(covariance.template cast<Real>());
     Whitened whitened;
-    whitened.factor = covarianceSqrt(in_double);
+    whitened.factor = covarianceSqrt<Real>(covariance.template cast<Real>());
     const Vector2<detail::Wide<Scalar>> mean(double(m.x()), double(m.y()));
     for (const auto& vertex : vertices_) whitened.vertices.push_back(root * (vertex.template cast<double>() - mean));
     return whitened;

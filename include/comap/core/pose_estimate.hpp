@@ -71,20 +71,19 @@ Status informationInverseRoot(const Eigen::Matrix<Scalar, N, N>& information, Sc
 template <typename Scalar, int N>
 Eigen::Matrix<Scalar, N, N> covarianceFromInformation(const Eigen::Matrix<Scalar, N, N>& information) {
   using Matrix = Eigen::Matrix<Scalar, N, N>;
-  const Matrix unusable = Matrix::Constant(std::numeric_limits<Scalar>::infinity());
-  Matrix covariance;
+  Matrix covariance = Matrix::Constant(std::numeric_limits<Scalar>::infinity());  // unusable, until computed
   if constexpr (N == 2) {
     const Scalar scale = information.cwiseAbs().maxCoeff();
-    if (!information.allFinite() || !(scale > Scalar(0))) return unusable;
+    if (!information.allFinite() || !(scale > Scalar(0))) return covariance;
     const Eigen2<Scalar> eigen = eigen2<Scalar>(information / scale);
-    if (!(eigen.variances(0) > eigen.rounding(0))) return unusable;
+    if (!(eigen.variances(0) > eigen.rounding(0))) return covariance;
     Matrix2<Scalar> inverse_variances = Matrix2<Scalar>::Zero();
     inverse_variances(0, 0) = Scalar(1) / (eigen.variances(0) * scale);
     inverse_variances(1, 1) = Scalar(1) / (eigen.variances(1) * scale);
     covariance = congruence(eigen.axes, inverse_variances);
   } else {
     Matrix root;
-    if (!detail::informationInverseRoot(information, Scalar(0), root)) return unusable;
+    if (!detail::informationInverseRoot(information, Scalar(0), root)) return covariance;
     covariance = gram(root);
   }
   return covariance;
