@@ -4,12 +4,14 @@
 #include <Eigen/Geometry>
 
 #include "support/problem.hpp"
+#include "support/report.hpp"
 
 namespace {
 
 template <typename Scalar> void BM_ClosedForm(benchmark::State& state) {
   // The closed form's own input: point pairs with scalar weights (weightedPairsOf).
   const auto problem = comap::weightedPairsOf(comap::bench::makeProblem<Scalar>(static_cast<int>(state.range(0)), 7));
+  if (!comap::bench::solved(state, comap::solvePose2(problem))) return;
   for (auto _ : state) benchmark::DoNotOptimize(comap::solvePose2(problem));
   comap::bench::reportPerLandmark(state);
 }
@@ -21,6 +23,10 @@ template <typename Scalar> void BM_EigenUmeyama(benchmark::State& state) {
   for (std::size_t i = 0; i < problem.size(); ++i) {
     robot.col(static_cast<Eigen::Index>(i)) = problem[i].p_robot;
     map.col(static_cast<Eigen::Index>(i)) = problem[i].p_map;
+  }
+  if (!Eigen::umeyama(robot, map, false).allFinite()) {
+    state.SkipWithError("umeyama: not finite");
+    return;
   }
   for (auto _ : state) benchmark::DoNotOptimize(Eigen::umeyama(robot, map, false));
   comap::bench::reportPerLandmark(state);

@@ -3,14 +3,17 @@
 #include <comap/core/robust_pose_solver.hpp>
 
 #include "support/problem.hpp"
+#include "support/report.hpp"
 
 namespace {
 
 template <typename Scalar> void BM_Robust(benchmark::State& state) {
-  auto problem = comap::bench::makeProblem<Scalar>(static_cast<int>(state.range(0)), 7);
-  for (std::size_t i = 3; i + 1 < problem.size(); i += 10) problem[i].p_map = problem[i + 1].p_map;
+  const auto problem = comap::bench::makeMisreadProblem<Scalar>(static_cast<int>(state.range(0)), 7);
+  const auto checked = comap::solvePoseRobust(problem);
+  if (!comap::bench::solved(state, checked)) return;
   for (auto _ : state) benchmark::DoNotOptimize(comap::solvePoseRobust(problem));
   comap::bench::reportPerLandmark(state);
+  state.counters["rejected"] = static_cast<double>(checked->rejected.size());
 }
 
 BENCHMARK_TEMPLATE(BM_Robust, float)->Arg(2)->Arg(3)->Arg(5)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000);

@@ -29,7 +29,7 @@ target_precompile_headers(comap_tests PRIVATE <doctest/doctest.h> <Eigen/Core> <
                           <limits> <random> <string> <vector>)
 # main.cpp compiles doctest's implementation, which the precompiled doctest header has left out.
 set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
-target_include_directories(comap_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_include_directories(comap_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}")
 target_link_libraries(comap_tests PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings doctest::doctest)
 target_compile_definitions(comap_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")
 target_compile_definitions(comap_tests PRIVATE COMAP_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"

@@ -1,27 +1,29 @@
 /// @file
-/// Benchmark inputs: n landmarks 0.5 to 5 m around a robot, seen with range-bearing noise.
+/// The benchmark problem, shared with the tests that check the solvers on it: n landmarks 0.5 to
+/// 5 m around a robot, seen with range-bearing noise.
 #pragma once
 
 #include <comap/core/correspondence.hpp>
 #include <comap/core/observation.hpp>
 #include <comap/core/pose2.hpp>
 
-#include <benchmark/benchmark.h>
-
-#include <cmath>
+#include <cstddef>
 #include <random>
 #include <vector>
 
 namespace comap::bench {
 
-/// Correspondences of @p n landmarks around T_map_robot = (1000, -2000, 0.7) (map far from the
-/// origin on purpose), range sigma 0.02 + 0.02 r^2 m, bearing sigma 5 mrad, noise drawn from them.
-template <typename Scalar> std::vector<Correspondence<Scalar>> makeProblem(int n, unsigned seed) {
+/// The benchmarks' robot: far from the origin on purpose, where float has 1.2e-4 m of spacing.
+inline constexpr Pose2<double> kBenchmarkRobot{1000.0, -2000.0, 0.7};
+
+/// @brief Correspondences of @p n landmarks around @p T_map_robot, range sigma 0.02 + 0.02 r^2 m,
+/// bearing sigma 5 mrad, noise drawn from them (seeded).
+template <typename Scalar>
+std::vector<Correspondence<Scalar>> makeProblem(int n, unsigned seed, const Pose2<double>& T_map_robot = kBenchmarkRobot) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> range(0.5, 5.0);
   std::uniform_real_distribution<double> bearing(-3.14159, 3.14159);
   std::normal_distribution<double> gaussian(0.0, 1.0);
-  const Pose2<double> T_map_robot{1000.0, -2000.0, 0.7};
   std::vector<Correspondence<Scalar>> problem;
   problem.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
@@ -43,11 +45,13 @@ template <typename Scalar> std::vector<Correspondence<Scalar>> makeProblem(int n
   return problem;
 }
 
-/// Time per solve and per landmark in the benchmark's counters.
-inline void reportPerLandmark(benchmark::State& state) {
-  state.SetItemsProcessed(state.iterations() * state.range(0));
-  state.counters["per_landmark"] = benchmark::Counter(
-      static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+/// @brief The robust benchmark's input: makeProblem() with one observation in ten given another
+/// known landmark's position (a misread), so the hypothesize-and-verify path runs.
+template <typename Scalar>
+std::vector<Correspondence<Scalar>> makeMisreadProblem(int n, unsigned seed, const Pose2<double>& T_map_robot = kBenchmarkRobot) {
+  auto problem = makeProblem<Scalar>(n, seed, T_map_robot);
+  for (std::size_t i = 3; i + 1 < problem.size(); i += 10) problem[i].p_map = problem[i + 1].p_map;
+  return problem;
 }
 
 }  // namespace comap::bench

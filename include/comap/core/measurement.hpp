@@ -33,12 +33,18 @@ template <typename Scalar> struct Eigen2 {
 template <typename Scalar> Eigen2<Scalar> eigen2(const Matrix2<Scalar>& covariance) {
   const Scalar a = covariance(0, 0), d = covariance(1, 1);
   const Scalar b = Scalar(0.5) * covariance(0, 1) + Scalar(0.5) * covariance(1, 0);
-  Scalar t = Scalar(0);
+  Scalar t = Scalar(0);  // |t| <= 1
   if (b != Scalar(0)) {
     const Scalar zeta = (d - a) / (Scalar(2) * b);
-    t = (zeta >= Scalar(0) ? Scalar(1) : Scalar(-1)) / (std::abs(zeta) + std::hypot(Scalar(1), zeta));
+    const Scalar abs_zeta = std::abs(zeta);
+    // sqrt(1 + zeta^2) (hypot without its cost); beyond 1 / sqrt(eps) it is |zeta| to rounding,
+    // and zeta^2 would overflow first.
+    const Scalar root = abs_zeta < Scalar(1) / std::sqrt(std::numeric_limits<Scalar>::epsilon())
+                            ? std::sqrt(Scalar(1) + abs_zeta * abs_zeta)
+                            : abs_zeta;
+    t = (zeta >= Scalar(0) ? Scalar(1) : Scalar(-1)) / (abs_zeta + root);
   }
-  const Scalar c = Scalar(1) / std::hypot(Scalar(1), t);
+  const Scalar c = Scalar(1) / std::sqrt(Scalar(1) + t * t);
   const Scalar s = t * c;
   constexpr Scalar kRounding = Scalar(8) * std::numeric_limits<Scalar>::epsilon();
   Eigen2<Scalar> eigen;
@@ -105,7 +111,8 @@ template <typename Scalar> Matrix2<Scalar> informationOf(const Matrix2<Scalar>& 
 }
 
 /// @brief d^2 = e^T Sigma^-1 e = |A e|^2 with A = informationSqrt(Sigma / s) and e / sqrt(s)
-/// (s = max |Sigma_ij|), so that neither a tiny or huge Sigma nor a large e overflows. Never NaN: a
+/// (s = max |Sigma_ij|; for a correlation below 0.9995 by the LDL^T of Sigma / s, else as
+/// sum_k (v_k . e)^2 / lambda_k from eigen2()), so that neither a tiny or huge Sigma nor a large e overflows. Never NaN: a
 /// non-finite Sigma (no information) gives 0, whatever e is; a zero Sigma gives 0 for e = 0 and
 /// +inf otherwise; an e that overflows gives +inf.
 template <typename Scalar> Scalar mahalanobisSquared(const Vector2<Scalar>& difference, const Matrix2<Scalar>& covariance) {
@@ -113,10 +120,29 @@ template <typename Scalar> Scalar mahalanobisSquared(const Vector2<Scalar>& diff
   if (!covariance.allFinite()) return Scalar(0);
   const Scalar scale = covariance.cwiseAbs().maxCoeff();
   if (!(scale > Scalar(0))) return difference.isZero(Scalar(0)) ? Scalar(0) : kInfinity;
-  const Scalar root_scale = std::sqrt(scale);
-  const Vector2<Scalar> scaled(difference.x() / root_scale, difference.y() / root_scale);
-  const Vector2<Scalar> whitened = product(informationSqrt<Scalar>(covariance / scale), scaled);
-  const Scalar d2 = whitened.x() * whitened.x() + whitened.y() * whitened.y();
+  const Scalar inverse_root_scale = Scalar(1) / std::sqrt(scale);
+  const Scalar ex = difference.x() * inverse_root_scale, ey = difference.y() * inverse_root_scale;
+  const Matrix2<Scalar> scaled = covariance / scale;
+  const Scalar a = scaled(0, 0), b = Scalar(0.5) * (scaled(0, 1) + scaled(1, 0)), d = scaled(1, 1);
+  if (a > Scalar(0)) {
+    // Correlation below 0.9995 (Schur complement above 1e-3 of d): the LDL^T form
+    // e_x^2 / a + (e_y - b / a e_x)^2 / (d - b^2 / a) is exact to a few hundred eps, and cheaper.
+    const Scalar schur = d - b * b / a;
+    if (schur > Scalar(1e-3) * d) {
+      const Scalar y = ey - b / a * ex;
+      const Scalar d2 = ex * ex / a + y * y / schur;
+      return std::isnan(d2) ? kInfinity : d2;
+    }
+  }
+  // Otherwise sum_k (v_k . e)^2 / (s lambda_k) over the directions informationSqrt() resolves:
+  // |A e|^2 without A's square roots.
+  const Eigen2<Scalar> eigen = eigen2<Scalar>(scaled);
+  Scalar d2 = Scalar(0);
+  for (int k = 0; k < 2; ++k) {
+    if (!(eigen.variances(k) > eigen.rounding(k))) continue;
+    const Scalar projection = eigen.axes(0, k) * ex + eigen.axes(1, k) * ey;
+    d2 += projection * projection / eigen.variances(k);
+  }
   return std::isnan(d2) ? kInfinity : d2;
 }
 
@@ -132,13 +158,12 @@ template <typename Scalar> struct PointResidual {
   Matrix2<Scalar> d_point = Matrix2<Scalar>::Zero();    ///< de / dp = R^T
 };
 
-/// @brief PointResidual of a robot at @p T_map_robot that sees the map point @p p_map at
-/// @p p_robot.
+/// @brief PointResidual of a robot at @p T_map_robot, whose heading has the cosine @p c and the
+/// sine @p s (computed once for the many residuals of one pose), that sees the map point @p p_map
+/// at @p p_robot.
 template <typename Scalar>
-PointResidual<Scalar> pointResidual(const Pose2<Scalar>& T_map_robot, const Vector2<Scalar>& p_map,
+PointResidual<Scalar> pointResidual(const Pose2<Scalar>& T_map_robot, Scalar c, Scalar s, const Vector2<Scalar>& p_map,
                                     const Vector2<Scalar>& p_robot) {
-  const Scalar c = std::cos(T_map_robot.heading);
-  const Scalar s = std::sin(T_map_robot.heading);
   const Scalar dx = p_map.x() - T_map_robot.x;
   const Scalar dy = p_map.y() - T_map_robot.y;
   PointResidual<Scalar> residual;
@@ -147,6 +172,14 @@ PointResidual<Scalar> pointResidual(const Pose2<Scalar>& T_map_robot, const Vect
   residual.d_point << c, s, -s, c;  // R^T
   residual.d_pose << -c, -s, residual.predicted.y(), s, -c, -residual.predicted.x();
   return residual;
+}
+
+/// @brief PointResidual of a robot at @p T_map_robot that sees the map point @p p_map at
+/// @p p_robot.
+template <typename Scalar>
+PointResidual<Scalar> pointResidual(const Pose2<Scalar>& T_map_robot, const Vector2<Scalar>& p_map,
+                                    const Vector2<Scalar>& p_robot) {
+  return pointResidual(T_map_robot, std::cos(T_map_robot.heading), std::sin(T_map_robot.heading), p_map, p_robot);
 }
 
 /// @brief The covariance of PointResidual::error: Sigma = cov_robot + R^T cov_map R, the
@@ -193,6 +226,51 @@ WhitenedResidual<Scalar> whitenedPointResidual(const Pose2<Scalar>& T_map_robot,
                                                const Matrix2<Scalar>& cov_map) {
   return whiten(pointResidual(T_map_robot, p_map, p_robot),
                 informationSqrt(pointResidualCovariance(T_map_robot, cov_robot, cov_map)));
+}
+
+/// The Gauss-Newton normal equations of a pose from whitened point residuals: cost sum |z_i|^2,
+/// information sum J_i^T J_i and gradient sum J_i^T z_i of the pose Jacobians J_i, and the plain
+/// sum |e_i|^2 (for the rms residual).
+template <typename Scalar> struct PoseNormalEquations {
+  Scalar cost = Scalar(0);
+  Scalar squared_error = Scalar(0);
+  Scalar i00 = Scalar(0), i01 = Scalar(0), i02 = Scalar(0), i11 = Scalar(0), i12 = Scalar(0), i22 = Scalar(0);
+  Vector3<Scalar> gradient = Vector3<Scalar>::Zero();
+
+  Matrix3<Scalar> information() const {
+    Matrix3<Scalar> result;
+    result << i00, i01, i02, i01, i11, i12, i02, i12, i22;
+    return result;
+  }
+};
+
+/// @brief Adds whiten(pointResidual(T, c, s, p_map, p_robot), sqrt_information) to @p equations
+/// (z = A e, J = A [-R^T | (q_y, -q_x)]), coefficient by coefficient: the same numbers as
+/// whitenedPointResidual's, without its intermediate matrices, for the loops that are a pose
+/// solver's time.
+template <typename Scalar>
+void addWhitenedResidual(PoseNormalEquations<Scalar>& equations, const Pose2<Scalar>& T_map_robot, Scalar c, Scalar s,
+                         const Vector2<Scalar>& p_map, const Vector2<Scalar>& p_robot,
+                         const Matrix2<Scalar>& sqrt_information) {
+  const Scalar dx = p_map.x() - T_map_robot.x, dy = p_map.y() - T_map_robot.y;
+  const Scalar qx = c * dx + s * dy, qy = c * dy - s * dx;  // q = R^T (p - t)
+  const Scalar ex = qx - p_robot.x(), ey = qy - p_robot.y();
+  equations.squared_error += ex * ex + ey * ey;
+  for (int r = 0; r < 2; ++r) {
+    const Scalar a0 = sqrt_information(r, 0), a1 = sqrt_information(r, 1);
+    const Scalar z = a0 * ex + a1 * ey;
+    const Scalar j0 = -a0 * c + a1 * s, j1 = -a0 * s - a1 * c, j2 = a0 * qy - a1 * qx;
+    equations.cost += z * z;
+    equations.i00 += j0 * j0;
+    equations.i01 += j0 * j1;
+    equations.i02 += j0 * j2;
+    equations.i11 += j1 * j1;
+    equations.i12 += j1 * j2;
+    equations.i22 += j2 * j2;
+    equations.gradient(0) += j0 * z;
+    equations.gradient(1) += j1 * z;
+    equations.gradient(2) += j2 * z;
+  }
 }
 
 }  // namespace comap

@@ -3,8 +3,10 @@
 /// 2x2 covariance, started from the closed form.
 #pragma once
 
+#include <comap/core/angles.hpp>
 #include <comap/core/correspondence.hpp>
 #include <comap/core/instantiation.hpp>
+#include <comap/core/map_centre.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/pose_diagnostics.hpp>
@@ -13,6 +15,7 @@
 #include <comap/core/result.hpp>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace comap {
@@ -30,67 +33,106 @@ template <typename Scalar> struct RefineOptions {
 
 namespace detail {
 
-/// The cost sum |z_i|^2, the Gauss-Newton information sum J_i^T J_i and the gradient sum J_i^T z_i
-/// of whitened residuals (whitenedPointResidual) at one pose.
-template <typename Scalar> struct PoseEvaluation {
-  Scalar cost = Scalar(0);
-  Matrix3<Scalar> information = Matrix3<Scalar>::Zero();
-  Vector3<Scalar> gradient = Vector3<Scalar>::Zero();
-};
-
-/// The correspondences of a pose solve with the square roots of their information: fixed for a
-/// surveyed landmark (cov_map zero), where the residual's covariance does not depend on the pose.
+/// The correspondences of a pose solve relative to their centroid (MapCentre), with the square
+/// roots of their information: fixed for a surveyed landmark (cov_map zero), where the residual's
+/// covariance does not depend on the pose. Poses passed in and out are relative to centre().
 template <typename Scalar> class WhitenedCorrespondences {
  public:
-  explicit WhitenedCorrespondences(const std::vector<Correspondence<Scalar>>& correspondences)
-      : correspondences_(correspondences), roots_(correspondences.size()), surveyed_(correspondences.size()) {
+  /// @param roots informationSqrt() of each cov_robot when the caller has them (surveyed ones used)
+  explicit WhitenedCorrespondences(const std::vector<Correspondence<Scalar>>& correspondences,
+                                   const std::vector<Matrix2<Scalar>>* roots = nullptr)
+      : correspondences_(correspondences),
+        centre_(MapCentre<Scalar>::of(correspondences)),
+        p_local_(correspondences.size()),
+        roots_(correspondences.size()),
+        surveyed_(correspondences.size()) {
     for (std::size_t k = 0; k < correspondences.size(); ++k) {
+      p_local_[k] = centre_.toLocal(correspondences[k].p_map);
       surveyed_[k] = correspondences[k].cov_map.isZero(Scalar(0));
-      if (surveyed_[k]) roots_[k] = informationSqrt(correspondences[k].cov_robot);
+      if (surveyed_[k]) roots_[k] = roots != nullptr ? (*roots)[k] : informationSqrt(correspondences[k].cov_robot);
     }
   }
 
-  PoseEvaluation<Scalar> evaluate(const Pose2<Scalar>& pose) const {
-    PoseEvaluation<Scalar> result;
+  const MapCentre<Scalar>& centre() const { return centre_; }
+
+  /// The normal equations of the whitened residuals at @p local_pose (addWhitenedResidual).
+  PoseNormalEquations<Scalar> evaluate(const Pose2<Scalar>& local_pose) const {
+    const Scalar c = std::cos(local_pose.heading), s = std::sin(local_pose.heading);
+    PoseNormalEquations<Scalar> equations;
     for (std::size_t k = 0; k < correspondences_.size(); ++k) {
-      const Correspondence<Scalar>& c = correspondences_[k];
-      const Matrix2<Scalar> root =
-          surveyed_[k] ? roots_[k] : informationSqrt(pointResidualCovariance(pose, c.cov_robot, c.cov_map));
-      const WhitenedResidual<Scalar> whitened = whiten(pointResidual(pose, c.p_map, c.p_robot), root);
-      result.cost += whitened.z.squaredNorm();
-      result.information += gram(whitened.d_pose);
-      result.gradient += transposeProduct(whitened.d_pose, whitened.z);
+      const Correspondence<Scalar>& correspondence = correspondences_[k];
+      const Matrix2<Scalar> root = surveyed_[k] ? roots_[k]
+                                                : informationSqrt(pointResidualCovariance(
+                                                      local_pose, correspondence.cov_robot, correspondence.cov_map));
+      addWhitenedResidual(equations, local_pose, c, s, p_local_[k], correspondence.p_robot, root);
     }
-    return result;
+    return equations;
   }
 
  private:
   const std::vector<Correspondence<Scalar>>& correspondences_;
+  MapCentre<Scalar> centre_;
+  std::vector<Vector2<Scalar>> p_local_;
   std::vector<Matrix2<Scalar>> roots_;
   std::vector<char> surveyed_;
 };
 
-/// refinePose() on correspondences already checked by checkCorrespondence().
+/// The Gauss-Newton step -I^-1 g and g^T I^-1 g (the step's size in standard deviations, squared)
+/// by an LDL^T factorization of the information (no square roots).
+/// @return kNonFiniteInput (I not finite), kCoincidentLandmarks (a diagonal entry not positive:
+/// every landmark at the robot), kDegenerateGeometry (a pivot not positive: I singular to rounding)
+template <typename Scalar>
+Status newtonStep(const Matrix3<Scalar>& information, const Vector3<Scalar>& gradient, Vector3<Scalar>& step,
+                  Scalar& step_squared) {
+  if (!information.allFinite()) return Error::kNonFiniteInput;
+  for (int i = 0; i < 3; ++i) {
+    if (!(information(i, i) > Scalar(0))) return Error::kCoincidentLandmarks;
+  }
+  const Scalar d0 = information(0, 0);
+  const Scalar l10 = information(1, 0) / d0, l20 = information(2, 0) / d0;
+  const Scalar d1 = information(1, 1) - l10 * information(1, 0);
+  if (!(d1 > Scalar(0))) return Error::kDegenerateGeometry;
+  const Scalar l21 = (information(2, 1) - l20 * information(1, 0)) / d1;
+  const Scalar d2 = information(2, 2) - l20 * information(2, 0) - l21 * l21 * d1;
+  if (!(d2 > Scalar(0))) return Error::kDegenerateGeometry;
+  const Scalar y0 = gradient(0), y1 = gradient(1) - l10 * y0, y2 = gradient(2) - l20 * y0 - l21 * y1;  // L y = g
+  step_squared = y0 * y0 / d0 + y1 * y1 / d1 + y2 * y2 / d2;
+  const Scalar x2 = y2 / d2, x1 = y1 / d1 - l21 * x2, x0 = y0 / d0 - l10 * x1 - l20 * x2;  // D L^T x = y
+  step << -x0, -x1, -x2;
+  if (!step.allFinite() || !std::isfinite(step_squared)) return Error::kDegenerateGeometry;
+  return {};
+}
+
+/// refinePose() on correspondences already checked by checkCorrespondence() (@p roots: as
+/// WhitenedCorrespondences takes them).
 template <typename Scalar>
 Result<PoseEstimate<Scalar>> refineValidated(const std::vector<Correspondence<Scalar>>& correspondences,
-                                             const Pose2<Scalar>& initial, const RefineOptions<Scalar>& options) {
+                                             const Pose2<Scalar>& initial, const RefineOptions<Scalar>& options,
+                                             const std::vector<Matrix2<Scalar>>* roots = nullptr) {
   if (!initial.isFinite()) return Error::kNonFiniteInput;
-  const WhitenedCorrespondences<Scalar> whitened(correspondences);
+  const WhitenedCorrespondences<Scalar> whitened(correspondences, roots);
   const Scalar slack = Scalar(1) + Scalar(16) * std::numeric_limits<Scalar>::epsilon();
-  Pose2<Scalar> pose = initial;
-  PoseEvaluation<Scalar> current = whitened.evaluate(pose);
+  Pose2<Scalar> pose = whitened.centre().toLocal(initial);  // iterated relative to the landmarks
+  PoseNormalEquations<Scalar> current = whitened.evaluate(pose);
   if (!std::isfinite(current.cost)) return Error::kNonFiniteInput;
   int iteration = 0;
   bool converged = false;
   while (iteration < options.max_iterations && !converged) {
     ++iteration;
-    Matrix3<Scalar> root;
-    if (const Status invertible = informationInverseRoot(current.information, Scalar(0), root); !invertible) {
-      return invertible.error();
+    Vector3<Scalar> step;
+    Scalar step_squared = Scalar(0);
+    if (const Status solved = newtonStep(current.information(), current.gradient, step, step_squared); !solved) {
+      return solved.error();
     }
-    Vector3<Scalar> step = -transposeProduct(root, product(root, current.gradient));  // -I^-1 g
+    // A step this small (delta^T I delta = g^T I^-1 g) is taken without evaluating its end point,
+    // whose cost and information differ from the current ones by O(step_sigmas^2).
+    if (step_squared <= options.step_sigmas * options.step_sigmas) {
+      pose = {pose.x + step.x(), pose.y + step.y(), wrapAngle(pose.heading + step.z())};
+      converged = true;
+      break;
+    }
     Pose2<Scalar> candidate;
-    PoseEvaluation<Scalar> next;
+    PoseNormalEquations<Scalar> next;
     bool descent = false;
     for (int halving = 0; halving < 16 && !descent; ++halving) {
       candidate = {pose.x + step.x(), pose.y + step.y(), wrapAngle(pose.heading + step.z())};
@@ -103,24 +145,89 @@ Result<PoseEstimate<Scalar>> refineValidated(const std::vector<Correspondence<Sc
       converged = true;  // no descent left at rounding level, or no representable step: the minimum
       break;
     }
-    converged = step.dot(product(current.information, step)) <= options.step_sigmas * options.step_sigmas;
+    converged = step.dot(product(current.information(), step)) <= options.step_sigmas * options.step_sigmas;
     pose = candidate;
     current = next;
   }
   if (!converged) return Error::kNoConvergence;
   PoseEstimate<Scalar> estimate;
-  estimate.T_map_robot = pose;
+  estimate.T_map_robot = whitened.centre().toMap(pose);
   estimate.cost = current.cost;
   estimate.iterations = iteration;
   estimate.num_used = static_cast<int>(correspondences.size());
-  Scalar squared = Scalar(0);
-  for (const auto& c : correspondences) squared += pointResidual(pose, c.p_map, c.p_robot).error.squaredNorm();
-  estimate.rms_residual = std::sqrt(squared / Scalar(correspondences.size()));
-  estimate.cov_pose = covarianceFromInformation(current.information);
+  estimate.rms_residual = std::sqrt(current.squared_error / Scalar(correspondences.size()));
+  estimate.cov_pose = covarianceFromInformation(current.information());
   if (const Status determined = checkGeometry(estimate.cov_pose, options.geometry); !determined) {
     return determined.error();
   }
   return estimate;
+}
+
+/// The pose minimizing sum |A_i (R^T g_i - l_i - tau)|^2 over tau = R^T t for each of 64 headings
+/// (A_i = informationSqrt(cov_robot_i + cov_map_i): the whitened residuals with the map
+/// covariance's rotation neglected), the best of them: tau solves (sum O_i) tau = sum O_i v_i,
+/// O_i = A_i^T A_i, v_i = R^T g_i - l_i, through covarianceFromInformation(). Relative to the
+/// landmarks' centroid (MapCentre).
+template <typename Scalar> Pose2<Scalar> scanHeadings(const std::vector<Correspondence<Scalar>>& correspondences) {
+  const MapCentre<Scalar> centre = MapCentre<Scalar>::of(correspondences);
+  std::vector<Matrix2<Scalar>> information(correspondences.size());
+  Matrix2<Scalar> total = Matrix2<Scalar>::Zero();
+  for (std::size_t k = 0; k < correspondences.size(); ++k) {
+    information[k] = informationOf<Scalar>(correspondences[k].cov_robot + correspondences[k].cov_map);
+    total += information[k];
+  }
+  const Matrix2<Scalar> total_inverse = covarianceFromInformation(total);
+  Pose2<Scalar> best = centre.toMap(Pose2<Scalar>{});
+  Scalar best_cost = std::numeric_limits<Scalar>::infinity();
+  constexpr int kHeadings = 64;
+  for (int h = 0; h < kHeadings; ++h) {
+    const Scalar heading = wrapAngle(Scalar(2) * pi<Scalar> * Scalar(h) / Scalar(kHeadings));
+    const Scalar c = std::cos(heading), s = std::sin(heading);
+    Vector2<Scalar> weighted = Vector2<Scalar>::Zero();
+    std::vector<Vector2<Scalar>> v(correspondences.size());
+    for (std::size_t k = 0; k < correspondences.size(); ++k) {
+      const Vector2<Scalar> g = centre.toLocal(correspondences[k].p_map);
+      v[k] = Vector2<Scalar>(c * g.x() + s * g.y(), c * g.y() - s * g.x()) - correspondences[k].p_robot;
+      weighted += product(information[k], v[k]);
+    }
+    const Vector2<Scalar> tau = product(total_inverse, weighted);
+    Scalar cost = Scalar(0);
+    for (std::size_t k = 0; k < correspondences.size(); ++k) {
+      const Vector2<Scalar> r = v[k] - tau;
+      cost += r.dot(product(information[k], r));
+    }
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = centre.toMap(Pose2<Scalar>{c * tau.x() - s * tau.y(), s * tau.x() + c * tau.y(), heading});  // t = R tau
+    }
+  }
+  return best;
+}
+
+/// solvePoseMaximumLikelihood() on checked correspondences. The closed form's gate is on its
+/// isotropic heading sigma (w = 2 / tr C), which a range variance growing with d^4 inflates far
+/// beyond the full covariances' own: the start is not gated, the ML covariance is (checkGeometry
+/// in refineValidated).
+template <typename Scalar>
+Result<PoseEstimate<Scalar>> maximumLikelihoodValidated(const std::vector<Correspondence<Scalar>>& correspondences,
+                                                        const RefineOptions<Scalar>& options,
+                                                        const std::vector<Matrix2<Scalar>>* roots = nullptr) {
+  const GeometryGate ungated{std::numeric_limits<double>::infinity()};
+  const auto start = solveClosedForm<Scalar>(correspondences, ungated);
+  if (!start) return start.error();
+  auto refined = refineValidated(correspondences, start->T_map_robot, options, roots);
+  // Where the isotropic start's own heading sigma is large (two marks nearly on one line of sight,
+  // seen with range noise far above the bearing noise), its heading can be off by more than the
+  // basin of the minimum (by pi when range noise swaps the marks' order): start also from the best
+  // heading of a scan of the cost minimized over the translation, and keep the lower minimum.
+  if (std::sqrt(static_cast<double>(start->cov_pose(2, 2))) > GeometryGate{}.max_heading_sigma) {
+    const Pose2<Scalar> scanned = scanHeadings(correspondences);
+    if (auto alternative = refineValidated(correspondences, scanned, options, roots);
+        alternative && (!refined || alternative->cost < refined->cost)) {
+      refined = std::move(alternative);
+    }
+  }
+  return refined;
 }
 
 }  // namespace detail
@@ -146,7 +253,8 @@ Result<PoseEstimate<Scalar>> refinePose(const std::vector<Correspondence<Scalar>
   return detail::refineValidated(correspondences, initial, options);
 }
 
-/// @brief solvePose2() for the start, then refinePose(): the ML pose with its covariance.
+/// @brief solvePose2() for the start (not gated: its isotropic covariance is not the pose's), then
+/// refinePose(): the ML pose with its covariance, gated by options.geometry.
 template <typename Scalar>
 Result<PoseEstimate<Scalar>> solvePoseMaximumLikelihood(const std::vector<Correspondence<Scalar>>& correspondences,
                                                         const RefineOptions<Scalar>& options = {}) {
@@ -154,9 +262,7 @@ Result<PoseEstimate<Scalar>> solvePoseMaximumLikelihood(const std::vector<Corres
   for (const auto& c : correspondences) {
     if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
   }
-  const auto start = detail::solveClosedForm<Scalar>(correspondences, options.geometry);
-  if (!start) return start.error();
-  return detail::refineValidated(correspondences, start->T_map_robot, options);
+  return detail::maximumLikelihoodValidated(correspondences, options);
 }
 
 }  // namespace comap

@@ -78,11 +78,16 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   const double checksum = sum_w + sum_a.sum() + sum_b.sum() + sum_ab.sum() + sum_ab_swapped.sum() + sum_aa.sum() + sum_bb.sum();
   if (!std::isfinite(checksum)) return Error::kNonFiniteInput;
   if (!(min_w > 0.0) || !std::isfinite(sum_w)) return Error::kInvalidCovariance;
+  // W times the centred sums a . b and a x b, without a division, so that atan2 (the slowest
+  // step) starts at once: the heading is atan2(W cross, W dot).
+  const double dot_w = sum_w * sum_ab.sum() - sum_a.dot(sum_b);
+  const double cross_w = sum_w * (sum_ab_swapped.x() - sum_ab_swapped.y()) - (sum_a.x() * sum_b.y() - sum_a.y() * sum_b.x());
+  double heading = std::atan2(cross_w, dot_w);
   const double inv_w = 1.0 / sum_w;  // three divisions in all: 1 / W, 1 / |(dot, cross)|, 1 / S
   const V mean_a = sum_a * inv_w;
   const V mean_b = sum_b * inv_w;
-  const double dot = sum_ab.sum() - sum_w * mean_a.dot(mean_b);
-  const double cross = (sum_ab_swapped.x() - sum_ab_swapped.y()) - sum_w * (mean_a.x() * mean_b.y() - mean_a.y() * mean_b.x());
+  const double dot = dot_w * inv_w;
+  const double cross = cross_w * inv_w;
   const double spread_robot = sum_aa.sum() - sum_w * mean_a.squaredNorm();
   const double spread_map = sum_bb.sum() - sum_w * mean_b.squaredNorm();
   // Coincident: the weighted spread is at the level of rounding of the shifted coordinates.
@@ -100,7 +105,6 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   const V centroid_l = l0 + mean_a;
   const V rotated = V(c * centroid_l.x() - s * centroid_l.y(), s * centroid_l.x() + c * centroid_l.y());
   const V t = g0 + mean_b - rotated;
-  double heading = std::atan2(cross, dot);
   if (heading <= -pi<double>) heading = pi<double>;
   Result<PoseEstimate<Scalar>> result = PoseEstimate<Scalar>{};  // filled in place, returned without a copy
   PoseEstimate<Scalar>& estimate = *result;

@@ -5,6 +5,7 @@
 
 #include <comap/core/correspondence.hpp>
 #include <comap/core/instantiation.hpp>
+#include <comap/core/map_centre.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/ml_pose_solver.hpp>
 #include <comap/core/pose2.hpp>
@@ -62,6 +63,26 @@ Scalar mahalanobisSquared(const Correspondence<Scalar>& c, const Pose2<Scalar>& 
 
 namespace detail {
 
+/// mahalanobisSquared() of correspondences against one pose (with its covariance added, when
+/// given), the pose's cosine and sine computed once.
+template <typename Scalar> class PoseGate {
+ public:
+  explicit PoseGate(const Pose2<Scalar>& pose, const Matrix3<Scalar>* cov_pose = nullptr)
+      : pose_(pose), cos_(std::cos(pose.heading)), sin_(std::sin(pose.heading)), cov_pose_(cov_pose) {}
+
+  Scalar operator()(const Correspondence<Scalar>& c) const {
+    const PointResidual<Scalar> residual = pointResidual(pose_, cos_, sin_, c.p_map, c.p_robot);
+    Matrix2<Scalar> covariance = pointResidualCovariance(pose_, c.cov_robot, c.cov_map);
+    if (cov_pose_ != nullptr) covariance += congruence(residual.d_pose, *cov_pose_);
+    return mahalanobisSquared(residual.error, covariance);
+  }
+
+ private:
+  Pose2<Scalar> pose_;
+  Scalar cos_, sin_;
+  const Matrix3<Scalar>* cov_pose_;
+};
+
 /// Pose from two correspondences: heading atan2(dl x dg, dl . dg), translation through the midpoints.
 template <typename Scalar>
 bool pairPose(const Correspondence<Scalar>& a, const Correspondence<Scalar>& b, Pose2<Scalar>& pose) {
@@ -88,33 +109,39 @@ template <typename Scalar> struct Consensus {
   Result<PoseEstimate<Scalar>> fit = Error::kInconsistentObservations;
 };
 
-/// Local optimization of a hypothesis (LO-RANSAC; Chum, Matas and Kittler 2003): gate at @p pose,
-/// refit the members by refinePose(), re-gate everyone with the refitted pose's covariance added,
-/// until the membership is stable. A consensus that cannot be fitted or does not settle is empty.
+/// Local optimization of a membership (LO-RANSAC; Chum, Matas and Kittler 2003): refit the
+/// members @p inlier names by refinePose() from @p pose, re-gate everyone with the refitted
+/// pose's covariance added, until the membership is stable. A consensus that cannot be fitted or
+/// does not settle is empty.
 template <typename Scalar>
-Consensus<Scalar> optimizeConsensus(const std::vector<Correspondence<Scalar>>& correspondences, Pose2<Scalar> pose,
-                                    Scalar gate, const RefineOptions<Scalar>& options) {
+Consensus<Scalar> settleConsensus(const std::vector<Correspondence<Scalar>>& correspondences,
+                                  const std::vector<Matrix2<Scalar>>& roots, Pose2<Scalar> pose,
+                                  std::vector<char> inlier, Scalar gate, const RefineOptions<Scalar>& options) {
   const std::size_t n = correspondences.size();
   Consensus<Scalar> consensus;
-  consensus.inlier.assign(n, 0);
-  for (std::size_t k = 0; k < n; ++k) consensus.inlier[k] = mahalanobisSquared(correspondences[k], pose) <= gate;
+  consensus.inlier = std::move(inlier);
   std::vector<Correspondence<Scalar>> members;
+  std::vector<Matrix2<Scalar>> member_roots;
   for (int round = 0; round < 8; ++round) {
     members.clear();
+    member_roots.clear();
     for (std::size_t k = 0; k < n; ++k) {
-      if (consensus.inlier[k]) members.push_back(correspondences[k]);
+      if (!consensus.inlier[k]) continue;
+      members.push_back(correspondences[k]);
+      member_roots.push_back(roots[k]);
     }
     if (members.size() < 2) return {};
-    auto fit = refineValidated(members, pose, options);
+    auto fit = refineValidated(members, pose, options, &member_roots);
     if (!fit) return {};
     pose = fit->T_map_robot;
+    const PoseGate<Scalar> gate_at_fit(pose, &fit->cov_pose);
     bool changed = false;
     Scalar cost = Scalar(0);
     std::size_t size = 0;
     for (std::size_t k = 0; k < n; ++k) {
       // Against a fitted pose its own uncertainty counts: a precise near landmark outside the
       // consensus is not rejected for the pose's error.
-      const Scalar d2 = mahalanobisSquared(correspondences[k], pose, fit->cov_pose);
+      const Scalar d2 = gate_at_fit(correspondences[k]);
       const char now = d2 <= gate;
       changed = changed || now != consensus.inlier[k];
       consensus.inlier[k] = now;
@@ -131,22 +158,34 @@ Consensus<Scalar> optimizeConsensus(const std::vector<Correspondence<Scalar>>& c
   return {};
 }
 
+/// settleConsensus() of the hypothesis @p pose: its members those within the gate at it.
+template <typename Scalar>
+Consensus<Scalar> optimizeConsensus(const std::vector<Correspondence<Scalar>>& correspondences,
+                                    const std::vector<Matrix2<Scalar>>& roots, const Pose2<Scalar>& pose, Scalar gate,
+                                    const RefineOptions<Scalar>& options) {
+  std::vector<char> inlier(correspondences.size(), 0);
+  const PoseGate<Scalar> gate_at(pose);
+  for (std::size_t k = 0; k < correspondences.size(); ++k) inlier[k] = gate_at(correspondences[k]) <= gate;
+  return settleConsensus(correspondences, roots, pose, std::move(inlier), gate, options);
+}
+
 /// Grows a settled consensus: an outsider in the grey zone (d^2 <= 4 gate) joins when the fit with
 /// it keeps every member and itself inside the gate. A fit of m members tests an outsider against
 /// a looser predictive covariance than a fit of m + 1 tests a member, so a correct observation just
 /// outside a smaller consensus can be a member of the larger one; a gross misread never is.
 template <typename Scalar>
-void growConsensus(const std::vector<Correspondence<Scalar>>& correspondences, Consensus<Scalar>& consensus,
-                   Scalar gate, const RefineOptions<Scalar>& options) {
+void growConsensus(const std::vector<Correspondence<Scalar>>& correspondences, const std::vector<Matrix2<Scalar>>& roots,
+                   Consensus<Scalar>& consensus, Scalar gate, const RefineOptions<Scalar>& options) {
   const std::size_t n = correspondences.size();
   bool grown = true;
   while (grown && consensus.fit) {
     grown = false;
     std::size_t candidate = n;
     Scalar candidate_d2 = Scalar(4) * gate;
+    const PoseGate<Scalar> gate_at_fit(consensus.fit->T_map_robot, &consensus.fit->cov_pose);
     for (std::size_t k = 0; k < n; ++k) {
       if (consensus.inlier[k]) continue;
-      const Scalar d2 = mahalanobisSquared(correspondences[k], consensus.fit->T_map_robot, consensus.fit->cov_pose);
+      const Scalar d2 = gate_at_fit(correspondences[k]);
       if (d2 <= candidate_d2) {
         candidate = k;
         candidate_d2 = d2;
@@ -154,15 +193,19 @@ void growConsensus(const std::vector<Correspondence<Scalar>>& correspondences, C
     }
     if (candidate == n) return;
     std::vector<Correspondence<Scalar>> members;
+    std::vector<Matrix2<Scalar>> member_roots;
     for (std::size_t k = 0; k < n; ++k) {
-      if (consensus.inlier[k] || k == candidate) members.push_back(correspondences[k]);
+      if (!consensus.inlier[k] && k != candidate) continue;
+      members.push_back(correspondences[k]);
+      member_roots.push_back(roots[k]);
     }
-    auto fit = refineValidated(members, consensus.fit->T_map_robot, options);
+    auto fit = refineValidated(members, consensus.fit->T_map_robot, options, &member_roots);
     if (!fit) return;
     Scalar cost = Scalar(0);
     bool members_pass = true;
+    const PoseGate<Scalar> gate_at_new_fit(fit->T_map_robot, &fit->cov_pose);
     for (std::size_t k = 0; k < n; ++k) {
-      const Scalar d2 = mahalanobisSquared(correspondences[k], fit->T_map_robot, fit->cov_pose);
+      const Scalar d2 = gate_at_new_fit(correspondences[k]);
       const bool member = consensus.inlier[k] || k == candidate;
       // Outsiders stay out: re-admitting everyone who now passes is the LO loop's job.
       members_pass = members_pass && (!member || d2 <= gate);
@@ -177,44 +220,46 @@ void growConsensus(const std::vector<Correspondence<Scalar>>& correspondences, C
   }
 }
 
-}  // namespace detail
-
-/// @brief Misread-proof pose (RANSAC/MSAC-style hypothesize-and-verify, Fischler and Bolles 1981,
-/// with local optimization, Chum et al. 2003):
-/// 1. the ML fit of all correspondences is returned if every one passes the gate (with the fit's
-///    covariance added);
-/// 2. else every pair (or, above max_exhaustive_pairs, seeded random pairs until the adaptive
-///    RANSAC bound of `confidence` or sampled_pairs) proposes a pose; every hypothesis whose gated count
-///    reaches the best so far is locally optimized: its consensus refitted by refinePose() and
-///    re-gated with the fit's covariance added until stable;
-/// 3. the largest settled consensus wins (ties: lower truncated Mahalanobis cost); it is accepted
-///    with at least min_consensus members and a strict majority; the others are listed in `rejected`.
-/// With 3 known landmarks and one misread the consensus is a bare pair, so the answer is
-/// kInconsistentObservations, not a guess; with 4 or more the misread is identified.
-/// @return the errors of refinePose(), or kInconsistentObservations
+/// solvePoseRobust() after its fit of all: on the checked @p correspondences relative to their
+/// centre, with @p roots their informationSqrt(cov_robot) and @p all that fit (relative to the
+/// centre too), which failed the gate or did not converge.
 template <typename Scalar>
-Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Scalar>>& correspondences,
-                                             const RobustOptions<Scalar>& options = {}) {
-  static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
+Result<PoseEstimate<Scalar>> solveRobustValidated(const std::vector<Correspondence<Scalar>>& correspondences,
+                                                  const std::vector<Matrix2<Scalar>>& roots,
+                                                  const Result<PoseEstimate<Scalar>>& all,
+                                                  const RobustOptions<Scalar>& options) {
   const std::size_t n = correspondences.size();
-  if (n < 2) return Error::kTooFewLandmarks;
-  for (const auto& c : correspondences) {
-    if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
-  }
   const Scalar gate = chiSquare2Quantile(options.gate_probability);
-  const auto allPass = [&](const PoseEstimate<Scalar>& estimate) {
-    return std::all_of(correspondences.begin(), correspondences.end(), [&](const Correspondence<Scalar>& c) {
-      return mahalanobisSquared(c, estimate.T_map_robot, estimate.cov_pose) <= gate;
-    });
-  };
-  // A fit of everything that does not pass, or does not converge (a misread can stall Gauss-Newton),
-  // goes on to the hypotheses; degenerate geometry is the answer as it is.
-  if (auto all = solvePoseMaximumLikelihood(correspondences, options.refine); all && allPass(*all)) {
-    return all;
-  } else if (!all && all.error() != Error::kNoConvergence) {
-    return all.error();
-  }
   if (n < 3) return Error::kInconsistentObservations;
+  const auto accepted = [&](const detail::Consensus<Scalar>& consensus) {
+    return consensus.fit && consensus.size >= static_cast<std::size_t>(std::max(options.min_consensus, 2)) &&
+           2 * consensus.size > n;
+  };
+  const auto withRejected = [&](detail::Consensus<Scalar>& consensus) {
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!consensus.inlier[k]) consensus.fit->rejected.push_back(correspondences[k].id);
+    }
+    return std::move(consensus.fit);
+  };
+  // One misread, the likeliest case: leave out the observation farthest from the fit of all. When
+  // the rest settles as a consensus of n - 1 it is a largest one (all n failed), and the search
+  // over pairs cannot find a larger one.
+  if (all) {
+    std::size_t worst = 0;
+    Scalar worst_d2 = Scalar(-1);
+    const detail::PoseGate<Scalar> gate_at(all->T_map_robot, &all->cov_pose);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Scalar d2 = gate_at(correspondences[k]);
+      if (d2 > worst_d2) {
+        worst = k;
+        worst_d2 = d2;
+      }
+    }
+    std::vector<char> inlier(n, 1);
+    inlier[worst] = 0;
+    auto consensus = settleConsensus(correspondences, roots, all->T_map_robot, std::move(inlier), gate, options.refine);
+    if (consensus.size + 1 == n && accepted(consensus)) return withRejected(consensus);
+  }
 
   const std::size_t total_pairs = n * (n - 1) / 2;
   const bool exhaustive = total_pairs <= static_cast<std::size_t>(options.max_exhaustive_pairs);
@@ -237,11 +282,12 @@ Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Sc
     Pose2<Scalar> pose;
     if (!detail::pairPose(correspondences[i], correspondences[j], pose)) continue;
     std::size_t count = 0;
-    for (const auto& c : correspondences) count += static_cast<std::size_t>(mahalanobisSquared(c, pose) <= gate);
+    const detail::PoseGate<Scalar> gate_at(pose);
+    for (const auto& c : correspondences) count += static_cast<std::size_t>(gate_at(c) <= gate);
     if (count < 2 || count < best_raw_count) continue;
     best_raw_count = count;
-    auto consensus = detail::optimizeConsensus(correspondences, pose, gate, options.refine);
-    detail::growConsensus(correspondences, consensus, gate, options.refine);
+    auto consensus = optimizeConsensus(correspondences, roots, pose, gate, options.refine);
+    growConsensus(correspondences, roots, consensus, gate, options.refine);
     if (consensus.size > best.size || (consensus.size == best.size && consensus.cost < best.cost)) {
       best = std::move(consensus);
       if (!exhaustive && best.size < n) {
@@ -253,13 +299,57 @@ Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Sc
       }
     }
   }
-  if (best.size < static_cast<std::size_t>(std::max(options.min_consensus, 2)) || 2 * best.size <= n || !best.fit) {
-    return Error::kInconsistentObservations;
+  if (!accepted(best)) return Error::kInconsistentObservations;
+  return withRejected(best);
+}
+
+}  // namespace detail
+
+/// @brief Misread-proof pose (RANSAC/MSAC-style hypothesize-and-verify, Fischler and Bolles 1981,
+/// with local optimization, Chum et al. 2003):
+/// 1. the ML fit of all correspondences is returned if every one passes the gate (with the fit's
+///    covariance added);
+/// 2. else every pair (or, above max_exhaustive_pairs, seeded random pairs until the adaptive
+///    RANSAC bound of `confidence` or sampled_pairs) proposes a pose; every hypothesis whose gated count
+///    reaches the best so far is locally optimized: its consensus refitted by refinePose() and
+///    re-gated with the fit's covariance added until stable;
+/// 3. the largest settled consensus wins (ties: lower truncated Mahalanobis cost); it is accepted
+///    with at least min_consensus members and a strict majority; the others are listed in `rejected`.
+/// With 3 known landmarks and one misread the consensus is a bare pair, so the answer is
+/// kInconsistentObservations, not a guess; with 4 or more the misread is identified.
+/// The work is done relative to the landmarks' centroid (MapCentre), so that the gates and the
+/// hypotheses lose nothing to map coordinates far from the origin.
+/// @return the errors of refinePose(), or kInconsistentObservations
+template <typename Scalar>
+Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Scalar>>& correspondences,
+                                             const RobustOptions<Scalar>& options = {}) {
+  static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
+  const std::size_t n = correspondences.size();
+  if (n < 2) return Error::kTooFewLandmarks;
+  for (const auto& c : correspondences) {
+    if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
   }
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!best.inlier[k]) best.fit->rejected.push_back(correspondences[k].id);
+  std::vector<Matrix2<Scalar>> roots(n);  // of each cov_robot, for every refit
+  for (std::size_t k = 0; k < n; ++k) roots[k] = informationSqrt(correspondences[k].cov_robot);
+  // The fit of all, exactly solvePoseMaximumLikelihood()'s; it is the answer when all of them
+  // pass the gate. One that does not pass, or does not converge (a misread can stall
+  // Gauss-Newton), goes on to the hypotheses; degenerate geometry is the answer as it is.
+  const auto all = detail::maximumLikelihoodValidated(correspondences, options.refine, &roots);
+  if (!all && all.error() != Error::kNoConvergence) return all.error();
+  const MapCentre<Scalar> centre = MapCentre<Scalar>::of(correspondences);
+  const std::vector<Correspondence<Scalar>> local = centre.toLocal(correspondences);
+  Result<PoseEstimate<Scalar>> local_all = all;
+  if (local_all) {
+    local_all->T_map_robot = centre.toLocal(all->T_map_robot);
+    const Scalar gate = chiSquare2Quantile(options.gate_probability);
+    const detail::PoseGate<Scalar> gate_at(local_all->T_map_robot, &local_all->cov_pose);
+    if (std::all_of(local.begin(), local.end(), [&](const Correspondence<Scalar>& c) { return gate_at(c) <= gate; })) {
+      return all;
+    }
   }
-  return std::move(best.fit);
+  auto estimate = detail::solveRobustValidated(local, roots, local_all, options);
+  if (estimate) estimate->T_map_robot = centre.toMap(estimate->T_map_robot);
+  return estimate;
 }
 
 }  // namespace comap

@@ -4,6 +4,7 @@
 
 #include <comap/core/angles.hpp>
 #include <comap/core/correspondence.hpp>
+#include <comap/core/map_centre.hpp>
 #include <comap/core/instantiation.hpp>
 #include <comap/core/pose_diagnostics.hpp>
 #include <comap/core/pose_estimate.hpp>
@@ -36,7 +37,9 @@ struct StudySolverOptions {
 template <typename Scalar> inline constexpr Scalar kStudyMinimumSine = Scalar(0.05);
 
 /// @brief Two points closer than this [m] count as coincident: sqrt(epsilon) times the coordinates'
-/// magnitude, at least sqrt(epsilon) (1.5e-8 m in double, 3.5e-4 m in float).
+/// magnitude, at least sqrt(epsilon) (1.5e-8 m in double, 3.5e-4 m in float). solvePoseStudy()
+/// applies it to robot-frame points and to map points relative to the landmarks' centroid, so it
+/// scales with the distances in the problem, never with the map's origin.
 template <typename Scalar> Scalar coincidenceTolerance(const Vector2<Scalar>& a, const Vector2<Scalar>& b) {
   const Scalar magnitude = std::max({Scalar(1), a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()});
   return std::sqrt(std::numeric_limits<Scalar>::epsilon()) * magnitude;
@@ -84,23 +87,12 @@ Vector3<Scalar> solveStudyPair(const Correspondence<Scalar>& first, const Corres
   return {solution.u(2), solution.u(3), studyHeading(solution.u(0), solution.u(1))};
 }
 
-/// @brief The study's localization (Romero Salas 2017, section 3.2.1): for every pair of
-/// correspondences solve solveStudyPair(), then average x0 and y0 and the headings (circular mean
-/// by default, the study's arithmetic mean on request). Pairs whose two points coincide in the
-/// robot or the map frame are skipped; ids in no usable pair are reported in `rejected`.
-/// cov_pose is this estimator's own first-order covariance (not the Cramer-Rao bound it misses):
-/// the sensitivities of each pair's solution, d u = A^-1 (d b - [R; 0] d l), with the heading's
-/// d h = -+ d c / max(sqrt(1 - c^2), kStudyMinimumSine) (acos, the study's extractor: its scale
-/// error enters the heading as cot h times it), averaged as the estimator averages them, propagated from
-/// every observation's and map point's covariance. O(n^2) pairs; rms_residual and cost as
-/// fillPoseQuality().
-/// @return kTooFewLandmarks (n < 2), kNonFiniteInput, kInvalidCovariance, kCoincidentLandmarks
-/// (every pair coincident), kAmbiguousMean (pair headings cancel out), kDegenerateGeometry
-/// (checkGeometry on cov_pose)
+namespace detail {
+
+/// solvePoseStudy() on correspondences relative to their centre.
 template <typename Scalar>
-Result<PoseEstimate<Scalar>> solvePoseStudy(const std::vector<Correspondence<Scalar>>& correspondences,
-                                            const StudySolverOptions& options = {}) {
-  static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
+Result<PoseEstimate<Scalar>> solveStudyLocal(const std::vector<Correspondence<Scalar>>& correspondences,
+                                             const StudySolverOptions& options) {
   const std::size_t n = correspondences.size();
   if (n < 2) return Error::kTooFewLandmarks;
   for (const auto& c : correspondences) {
@@ -214,6 +206,34 @@ Result<PoseEstimate<Scalar>> solvePoseStudy(const std::vector<Correspondence<Sca
   if (const Status determined = checkGeometry(estimate.cov_pose, options.geometry); !determined) {
     return determined.error();
   }
+  return estimate;
+}
+
+}  // namespace detail
+
+/// @brief The study's localization (Romero Salas 2017, section 3.2.1): for every pair of
+/// correspondences solve solveStudyPair(), then average x0 and y0 and the headings (circular mean
+/// by default, the study's arithmetic mean on request). Pairs whose two points coincide in the
+/// robot or the map frame are skipped; ids in no usable pair are reported in `rejected`.
+/// cov_pose is this estimator's own first-order covariance (not the Cramer-Rao bound it misses):
+/// the sensitivities of each pair's solution, d u = A^-1 (d b - [R; 0] d l), with the heading's
+/// d h = -+ d c / max(sqrt(1 - c^2), kStudyMinimumSine) (acos, the study's extractor: its scale
+/// error enters the heading as cot h times it), averaged as the estimator averages them, propagated from
+/// every observation's and map point's covariance. O(n^2) pairs; rms_residual and cost as
+/// fillPoseQuality().
+/// Solved relative to the landmarks' centroid (MapCentre; the pair solutions are
+/// translation-equivariant, so this changes only rounding), which keeps float exact far from the
+/// origin and makes the coincidence test scale with the landmarks' spread, not the map origin.
+/// @return kTooFewLandmarks (n < 2), kNonFiniteInput, kInvalidCovariance, kCoincidentLandmarks
+/// (every pair coincident), kAmbiguousMean (pair headings cancel out), kDegenerateGeometry
+/// (checkGeometry on cov_pose)
+template <typename Scalar>
+Result<PoseEstimate<Scalar>> solvePoseStudy(const std::vector<Correspondence<Scalar>>& correspondences,
+                                            const StudySolverOptions& options = {}) {
+  static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
+  const MapCentre<Scalar> centre = MapCentre<Scalar>::of(correspondences);
+  auto estimate = detail::solveStudyLocal(centre.toLocal(correspondences), options);
+  if (estimate) estimate->T_map_robot = centre.toMap(estimate->T_map_robot);
   return estimate;
 }
 

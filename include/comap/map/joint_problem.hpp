@@ -120,9 +120,11 @@ template <typename Scalar> struct JointSolution {
   /// The relative cost drop fell below the tolerance, or no damped step lowers the cost any more
   /// (a minimum to working precision); false when max_iterations ran out first.
   bool converged = false;
-  /// 2 x factors - variables: the residual degrees of freedom, for the a-posteriori variance
-  /// factor cost / degrees_of_freedom (about 1 when the covariances are right).
+  /// 2 x factors - variables: the residual degrees of freedom.
   int degrees_of_freedom = 0;
+  /// The a-posteriori variance factor from the inlier factors' squared Mahalanobis residuals
+  /// (jointVarianceFactor; about 1 when the covariances are right, outliers left out of it).
+  Scalar variance_factor = Scalar(1);
 };
 
 }  // namespace comap

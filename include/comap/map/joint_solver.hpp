@@ -8,6 +8,7 @@
 
 #include <comap/core/angles.hpp>
 #include <comap/core/instantiation.hpp>
+#include <comap/core/map_centre.hpp>
 #include <comap/core/measurement.hpp>
 #include <comap/core/observation.hpp>
 #include <comap/core/pose2.hpp>
@@ -29,6 +30,13 @@
 #include <vector>
 
 namespace comap {
+
+/// A factor counts as an inlier of the variance factor when |z|^2 is within the chi-square
+/// (2 degrees of freedom) quantile of 0.999, -2 ln(0.001): wide enough that truncating there
+/// biases nothing that matters (the inliers' mean drops by 0.7 %), narrow enough that a gross
+/// outlier never enters.
+inline constexpr double kJointInlierGate = 13.815510557964274;
+
 namespace detail {
 
 /// True when @p block is finite and positive definite (its Cholesky factorization exists), as
@@ -123,9 +131,12 @@ template <typename Scalar> struct JointFactor {
 };
 
 /// The sparse least-squares system: variable offsets (robots 3 each, non-leaf placed landmarks 2
-/// each; -1: no variable), the factors, the leaves each robot has, and the initial point.
+/// each; -1: no variable), the factors, the leaves each robot has, and the initial point. Every
+/// map coordinate in it (x, the factors' g) is relative to `centre`, the known landmarks'
+/// centroid (MapCentre), so that a map far from its origin loses no precision in the iteration.
 template <typename Scalar> struct JointSystem {
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  MapCentre<Scalar> centre;
   std::vector<int> robot_offset;
   std::vector<int> landmark_offset;
   int size = 0;
@@ -133,7 +144,10 @@ template <typename Scalar> struct JointSystem {
   std::vector<int> leaves_of;
   Vector x;
 
+  /// The pose at @p offset of @p at, relative to the centre.
   Pose2<Scalar> poseAt(const Vector& at, int offset) const { return {at(offset), at(offset + 1), at(offset + 2)}; }
+  /// The same in map coordinates.
+  Pose2<Scalar> mapPoseAt(const Vector& at, int offset) const { return centre.toMap(poseAt(at, offset)); }
 };
 
 template <typename Scalar>
@@ -141,6 +155,9 @@ JointSystem<Scalar> assembleJoint(const JointProblem<Scalar>& problem, const Lan
                                   const JointInitialization<Scalar>& start, const JointLeaves<Scalar>& leaves) {
   const std::size_t robot_count = problem.observations.size();
   JointSystem<Scalar> system;
+  std::vector<Vector2<Scalar>> known_points;
+  for (const auto& landmark : problem.known.all()) known_points.push_back(landmark.p_map);
+  system.centre = MapCentre<Scalar>::centroidOf(known_points);
   system.robot_offset.assign(robot_count, -1);
   system.landmark_offset.assign(landmark_index.size(), -1);
   system.leaves_of.assign(robot_count, 0);
@@ -169,7 +186,7 @@ JointSystem<Scalar> assembleJoint(const JointProblem<Scalar>& problem, const Lan
       factor.cov = observation.covariance;
       factor.landmark = landmark;
       if (known != nullptr) {
-        factor.g = known->p_map;
+        factor.g = system.centre.toLocal(known->p_map);
         factor.cov_g = known->covariance;
       }
       system.factors.push_back(factor);
@@ -187,10 +204,13 @@ JointSystem<Scalar> assembleJoint(const JointProblem<Scalar>& problem, const Lan
   system.x.resize(system.size);
   for (std::size_t r = 0; r < robot_count; ++r) {
     if (system.robot_offset[r] < 0) continue;
-    system.x.template segment<3>(system.robot_offset[r]) << start.poses[r].x, start.poses[r].y, start.poses[r].heading;
+    const Pose2<Scalar> local = system.centre.toLocal(start.poses[r]);
+    system.x.template segment<3>(system.robot_offset[r]) << local.x, local.y, local.heading;
   }
   for (std::size_t j = 0; j < start.placed.size(); ++j) {
-    if (system.landmark_offset[j] >= 0) system.x.template segment<2>(system.landmark_offset[j]) = start.placements[j].p_map;
+    if (system.landmark_offset[j] >= 0) {
+      system.x.template segment<2>(system.landmark_offset[j]) = system.centre.toLocal(start.placements[j].p_map);
+    }
   }
   return system;
 }
@@ -198,11 +218,18 @@ JointSystem<Scalar> assembleJoint(const JointProblem<Scalar>& problem, const Lan
 /// The robust cost at @p at and, when @p hessian is given, the IRLS Gauss-Newton system H dx = -b
 /// of the Huber loss (each factor's whitened residual z of whitenedPointResidual, weight 1 inside
 /// the Huber scale k and k / |z| beyond); when @p robots is given, each robot's cost and factors
-/// are added to it.
+/// are added to it, and when @p inliers is, the chi-square of the factors within kJointInlierGate.
+/// The squared Mahalanobis residuals |z|^2 of the factors within kJointInlierGate, and how many.
+template <typename Scalar> struct JointInlierFit {
+  Scalar chi_square = Scalar(0);
+  int factors = 0;
+};
+
+
 template <typename Scalar>
 Scalar evaluateJoint(const JointSystem<Scalar>& system, const typename JointSystem<Scalar>::Vector& at, Scalar k,
                      Eigen::SparseMatrix<Scalar>* hessian, typename JointSystem<Scalar>::Vector* gradient,
-                     std::vector<JointRobot<Scalar>>* robots = nullptr) {
+                     std::vector<JointRobot<Scalar>>* robots = nullptr, JointInlierFit<Scalar>* inliers = nullptr) {
   Scalar cost = Scalar(0);
   std::vector<Eigen::Triplet<Scalar>> triplets;
   if (hessian != nullptr) {
@@ -228,6 +255,10 @@ Scalar evaluateJoint(const JointSystem<Scalar>& system, const typename JointSyst
     const bool inlier = !(norm > k);
     const Scalar factor_cost = inlier ? s2 : Scalar(2) * k * norm - k * k;
     cost += factor_cost;
+    if (inliers != nullptr && s2 <= Scalar(kJointInlierGate)) {
+      inliers->chi_square += s2;
+      ++inliers->factors;
+    }
     if (robots != nullptr) {
       (*robots)[static_cast<std::size_t>(f.robot)].cost += factor_cost;
       ++(*robots)[static_cast<std::size_t>(f.robot)].factors;
@@ -437,6 +468,26 @@ template <typename Scalar> class JointMarginalBlocks {
 
 }  // namespace detail
 
+/// @brief The a-posteriori variance factor of a robust fit from its inliers: the squared
+/// Mahalanobis residuals of the @p inlier_factors 2-D factors whose |z|^2 is within @p gate
+/// (kJointInlierGate), over what they sum to when the covariances are right: c (2 n - p), p the
+/// variables, c the mean of a chi-square (2 degrees of freedom) truncated at the gate over its
+/// untruncated mean 2, c = 1 - (g / 2) e^(-g / 2) / (1 - e^(-g / 2)) (0.993 at the default).
+/// Gross outliers, which the Huber loss only down-weights, do not enter it. 1 when 2 n <= p.
+template <typename Scalar>
+Scalar jointVarianceFactor(Scalar inlier_chi_square, int inlier_factors, int variables,
+                           double gate = kJointInlierGate) {
+  const int dof = 2 * inlier_factors - variables;
+  if (dof <= 0) return Scalar(1);
+  double truncation = 1.0;
+  if (std::isfinite(gate)) {
+    const double tail = std::exp(-0.5 * gate);
+    truncation = tail < 1.0 ? 1.0 - 0.5 * gate * tail / (1.0 - tail) : 1.0;
+  }
+  if (!(truncation > 0.0)) return Scalar(1);
+  return Scalar(static_cast<double>(inlier_chi_square) / (truncation * static_cast<double>(dof)));
+}
+
 /// @brief One estimate of all robots and unknown landmarks (maximum likelihood under a Huber loss):
 /// minimizes sum_f rho(|z_f|) over every observation factor's whitened residual
 /// (whitenedPointResidual: e = R_r^T (p - t_r) - l, p a known landmark with covariance
@@ -468,7 +519,10 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
   JointSolution<Scalar> solution;
   solution.robots.resize(robot_count);
   for (const LandmarkId id : landmark_index.ids()) solution.landmarks.push_back({id});
-  solution.cost = detail::evaluateJoint<Scalar>(system, system.x, options.huber_scale, nullptr, nullptr, &solution.robots);
+  detail::JointInlierFit<Scalar> inliers;
+  solution.cost =
+      detail::evaluateJoint<Scalar>(system, system.x, options.huber_scale, nullptr, nullptr, &solution.robots, &inliers);
+  solution.variance_factor = jointVarianceFactor(inliers.chi_square, inliers.factors, system.size);
   for (std::size_t r = 0; r < robot_count; ++r) solution.robots[r].factors += system.leaves_of[r];
   solution.iterations = iteration->iterations;
   solution.converged = iteration->converged;
@@ -485,7 +539,7 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     auto& robot = solution.robots[r];
     const int offset = system.robot_offset[r];
     if (offset < 0) continue;
-    robot.pose = system.poseAt(system.x, offset);
+    robot.pose = system.mapPoseAt(system.x, offset);
     robot.component = components.ofRobot(r);
     if (!request.robot_marginal[r]) continue;
     const Matrix3<Scalar> covariance = marginals.template block<3>(offset);
@@ -503,7 +557,7 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     if (const int r = leaves.robot[j]; r >= 0) {  // a leaf, placed from its robot
       const auto leaf = static_cast<std::size_t>(r);
       PoseEstimate<Scalar> estimate;
-      estimate.T_map_robot = system.poseAt(system.x, system.robot_offset[leaf]);
+      estimate.T_map_robot = system.mapPoseAt(system.x, system.robot_offset[leaf]);
       landmark.determined = true;
       landmark.p_map = estimate.T_map_robot * leaves.observation[j]->p_robot;
       landmark.component = components.ofLandmark(j);
@@ -520,7 +574,7 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
     const int offset = system.landmark_offset[j];
     if (offset < 0) continue;
     landmark.determined = true;
-    landmark.p_map = system.x.template segment<2>(offset);
+    landmark.p_map = system.centre.toMap(system.x.template segment<2>(offset));
     landmark.component = components.ofLandmark(j);
     if (!request.landmark_wanted[j]) continue;
     const Matrix2<Scalar> covariance = marginals.template block<2>(offset);

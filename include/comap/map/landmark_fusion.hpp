@@ -104,6 +104,46 @@ template <typename Scalar> void fusePlacements(UnknownLandmarkEstimate<Scalar>& 
   entry.covariance = fused.covariance;
 }
 
+/// @brief The second joint pass's fusion of @p entry, keeping what the first pass found: the
+/// placements @p left_out flags (the first pass's outliers, or all of its conflict's) stay
+/// outliers; the others go through fusePlacements() with @p gate, whose outliers are added; the
+/// entry is a conflict when the first pass said so (@p was_conflict), when the rest is one, or
+/// when nothing is left; else p_map and covariance are the fusion of the placements not left out
+/// (consistent with them; the joint solve's own estimate may replace them afterwards).
+template <typename Scalar>
+void fuseAfterFirstPass(UnknownLandmarkEstimate<Scalar>& entry, const std::vector<bool>& left_out, bool was_conflict,
+                        Scalar gate) {
+  UnknownLandmarkEstimate<Scalar> rest;
+  rest.id = entry.id;
+  std::vector<std::size_t> index_of_rest;
+  for (std::size_t k = 0; k < entry.placements.size(); ++k) {
+    if (k < left_out.size() && left_out[k]) continue;
+    index_of_rest.push_back(k);
+    rest.robots.push_back(entry.robots[k]);
+    rest.placements.push_back(entry.placements[k]);
+  }
+  if (!rest.placements.empty()) fusePlacements(rest, gate);
+  UnknownLandmarkEstimate<Scalar> all = entry;  // the largest pairwise distance over every placement
+  all.outliers.clear();
+  all.conflict = false;
+  all.max_mahalanobis_squared = Scalar(0);
+  fusePlacements(all, gate);
+  entry.max_mahalanobis_squared = all.max_mahalanobis_squared;
+  entry.conflict = was_conflict || rest.conflict || rest.placements.empty();
+  entry.outliers.clear();
+  if (entry.conflict) {
+    keepMostCertain(entry);
+    return;
+  }
+  for (std::size_t k = 0; k < entry.placements.size(); ++k) {
+    if (k < left_out.size() && left_out[k]) entry.outliers.push_back(k);
+  }
+  for (const std::size_t r : rest.outliers) entry.outliers.push_back(index_of_rest[r]);
+  std::sort(entry.outliers.begin(), entry.outliers.end());
+  entry.p_map = rest.p_map;
+  entry.covariance = rest.covariance;
+}
+
 /// @brief Keeps @p entry's estimate as its unconstrained one, checks it against @p area when there
 /// is one (area_check) and, with AreaPolicy::kConstrain and an estimate outside, replaces it by
 /// Area::constrain()'s (`constrained`).

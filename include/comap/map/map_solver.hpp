@@ -185,30 +185,17 @@ PlacementsById<Scalar> placeWithJointPoses(const SharedMap<Scalar>& map, const J
   return unknown_by_id;
 }
 
-/// The first joint pass's verdict on @p entry's placements: those in @p left_out are its
-/// outliers, or, when all of them are, it is a conflict (most certain placement).
-template <typename Scalar>
-void markLeftOut(const SharedMap<Scalar>& map, UnknownLandmarkEstimate<Scalar>& entry,
-                 const LeftOut& left_out) {
-  entry.outliers.clear();
-  for (std::size_t k = 0; k < entry.placements.size(); ++k) {
-    if (left_out.contains(entry.id, map.robotIndex(entry.robots[k]))) entry.outliers.push_back(k);
-  }
-  // All left out (a conflict; or what remains of one whose other robots the second pass lost).
-  entry.conflict = !entry.outliers.empty() && entry.outliers.size() == entry.placements.size();
-  if (!entry.conflict) return;
-  entry.outliers.clear();
-  keepMostCertain(entry);
-}
-
 }  // namespace detail
 
 /// @brief All robots and unknown landmarks in one solveJoint() (marginals of all; the
 /// initialization's robust options are options.robust), then: every covariance times the joint
-/// a-posteriori variance factor max(1, cost / (2 factors - variables)) when scale_by_fit, each pose
-/// qualifyPose()'d (num_used: the robot's observations and sightings), placements with the joint
-/// poses through the fusion gate; the observations it leaves out (`outliers`; all of a
-/// `conflict`'s) are dropped and the joint problem solved once more without them.
+/// a-posteriori variance factor max(1, JointSolution::variance_factor) when scale_by_fit, each
+/// pose qualifyPose()'d (num_used: the robot's observations and sightings), placements with the
+/// joint poses through the fusion gate; the observations it leaves out (`outliers`; all of a
+/// `conflict`'s) are dropped and the joint problem solved once more without them. The second
+/// pass keeps the first's verdicts (fuseAfterFirstPass): its conflicts stay conflicts, its
+/// outliers stay outliers, and what the second pass's gate finds is added; a landmark the joint
+/// solve does not determine reports the fusion of its placements that are not outliers.
 /// @return the joint solve's error, or kNoConvergence when it did not converge
 template <typename Scalar>
 Result<MapSolution<Scalar>> solveJointly(const SharedMap<Scalar>& map, const SharedMapOptions<Scalar>& options) {
@@ -216,7 +203,8 @@ Result<MapSolution<Scalar>> solveJointly(const SharedMap<Scalar>& map, const Sha
   joint.initialization = options.robust;
   joint.marginals = JointMarginals::kAll;
   const Scalar gate = chiSquare2Quantile(options.fusion_gate_probability);
-  detail::LeftOut left_out;  // what the first pass's gate left out
+  detail::LeftOut left_out;              // what the first pass's gate left out
+  std::vector<LandmarkId> first_conflicts;  // the first pass's conflicts, by id
   MapSolution<Scalar> result;
   result.solver_used = PoseSolver::kJoint;
   PlacementsById<Scalar> unknown_by_id;
@@ -224,23 +212,33 @@ Result<MapSolution<Scalar>> solveJointly(const SharedMap<Scalar>& map, const Sha
     auto solution = solveJoint(detail::jointProblemOf(map, left_out), joint);
     if (solution && !solution->converged) solution = Error::kNoConvergence;
     if (!solution) return solution.error();
-    if (options.scale_by_fit && solution->degrees_of_freedom > 0) {
-      const Scalar factor = std::max(Scalar(1), solution->cost / static_cast<Scalar>(solution->degrees_of_freedom));
+    if (options.scale_by_fit) {
+      const Scalar factor = std::max(Scalar(1), solution->variance_factor);
       for (auto& robot : solution->robots) robot.covariance *= factor;
       for (auto& landmark : solution->landmarks) landmark.covariance *= factor;
     }
     unknown_by_id = detail::placeWithJointPoses(map, *solution, options, result.estimates);
-    for (auto& entry : unknown_by_id) {
-      fusePlacements(entry, gate);
-      if (pass == 1) continue;
-      for (std::size_t k = 0; k < entry.placements.size(); ++k) {
-        const bool outlier = std::find(entry.outliers.begin(), entry.outliers.end(), k) != entry.outliers.end();
-        if (entry.conflict || outlier) left_out.insert(entry.id, map.robotIndex(entry.robots[k]));
+    if (pass == 0) {
+      for (auto& entry : unknown_by_id) {
+        fusePlacements(entry, gate);
+        if (entry.conflict) first_conflicts.push_back(entry.id);
+        for (std::size_t k = 0; k < entry.placements.size(); ++k) {
+          const bool outlier = std::find(entry.outliers.begin(), entry.outliers.end(), k) != entry.outliers.end();
+          if (entry.conflict || outlier) left_out.insert(entry.id, map.robotIndex(entry.robots[k]));
+        }
+      }
+      if (!left_out.empty()) continue;  // solve again without what the gate left out
+    } else {
+      for (auto& entry : unknown_by_id) {
+        std::vector<bool> was_left_out(entry.placements.size());
+        for (std::size_t k = 0; k < entry.placements.size(); ++k) {
+          was_left_out[k] = left_out.contains(entry.id, map.robotIndex(entry.robots[k]));
+        }
+        const bool was_conflict = std::binary_search(first_conflicts.begin(), first_conflicts.end(), entry.id);
+        fuseAfterFirstPass(entry, was_left_out, was_conflict, gate);
       }
     }
-    if (pass == 0 && !left_out.empty()) continue;
     for (auto& entry : unknown_by_id) {
-      if (pass == 1) detail::markLeftOut(map, entry, left_out);
       if (entry.conflict) continue;
       const auto& landmarks = solution->landmarks;
       const auto solved = std::lower_bound(landmarks.begin(), landmarks.end(), entry.id,
