@@ -7,13 +7,14 @@
 namespace {
 
 template <typename Scalar> void BM_StudyPairwise(benchmark::State& state) {
-  const auto problem = comap::bench::makeProblem<Scalar>(static_cast<int>(state.range(0)), 7);
-  if (!comap::bench::solved(state, comap::solvePoseStudy(problem))) return;
+  const auto truth = comap::bench::placeOf(state.range(1));
+  const auto problem = comap::bench::makeProblem<Scalar>(static_cast<int>(state.range(0)), 7, truth);
+  if (!comap::bench::solved(state, comap::solvePoseStudy(problem), truth)) return;
   for (auto _ : state) benchmark::DoNotOptimize(comap::solvePoseStudy(problem));
   comap::bench::reportPerLandmark(state);
 }
 
-BENCHMARK_TEMPLATE(BM_StudyPairwise, float)->Arg(2)->Arg(3)->Arg(5)->Arg(10)->Arg(100)->Arg(1000);
-BENCHMARK_TEMPLATE(BM_StudyPairwise, double)->Arg(2)->Arg(3)->Arg(5)->Arg(10)->Arg(100)->Arg(1000);
+BENCHMARK_TEMPLATE(BM_StudyPairwise, float) COMAP_SOLVER_SIZES_TO_1000;
+BENCHMARK_TEMPLATE(BM_StudyPairwise, double) COMAP_SOLVER_SIZES_TO_1000;
 
 }  // namespace

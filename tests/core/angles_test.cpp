@@ -314,4 +314,21 @@ TEST_CASE_TEMPLATE("circularMean errors", Scalar, float, double) {
     CHECK(std::abs(*tie_broken) <= comap::test::pick<Scalar>(1e-6, 1e-12));
   }
 }
+
+TEST_CASE_TEMPLATE("atan2ByAtan is atan2 to an ulp or two, in every octant and on the axes", Scalar, float, double) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const Scalar ulp = std::numeric_limits<Scalar>::epsilon() * comap::pi<Scalar>;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const Scalar y = Scalar(unit(rng)), x = Scalar(unit(rng));
+    if (y == Scalar(0) && x == Scalar(0)) continue;
+    CHECK(std::abs(comap::atan2ByAtan(y, x) - std::atan2(y, x)) <= Scalar(2) * ulp);
+  }
+  CHECK(comap::atan2ByAtan(Scalar(0), Scalar(1)) == Scalar(0));
+  CHECK(comap::atan2ByAtan(Scalar(1), Scalar(0)) == comap::pi<Scalar> / Scalar(2));
+  CHECK(comap::atan2ByAtan(Scalar(-1), Scalar(0)) == -comap::pi<Scalar> / Scalar(2));
+  CHECK(comap::atan2ByAtan(Scalar(0), Scalar(-1)) == comap::pi<Scalar>);
+  CHECK(comap::atan2ByAtan(Scalar(1), Scalar(1)) == std::atan2(Scalar(1), Scalar(1)));
+  CHECK(comap::atan2ByAtan(Scalar(1e-30), Scalar(-1)) == doctest::Approx(comap::pi<Scalar>));
+}
 }

@@ -14,6 +14,18 @@ namespace comap {
 
 template <typename Scalar> inline constexpr Scalar pi = Scalar(3.141592653589793238462643383279502884L);
 
+/// @brief atan2(y, x) through std::atan of the smaller of |y / x| and |x / y| (the two octant
+/// identities atan2 = atan(y / x) (+ pi) and +-pi/2 - atan(x / y)), within an ulp or two of
+/// std::atan2 and, in glibc, half its latency. Not both zero.
+template <typename Scalar> Scalar atan2ByAtan(Scalar y, Scalar x) {
+  if (std::abs(y) <= std::abs(x)) {
+    const Scalar angle = std::atan(y / x);
+    if (x > Scalar(0)) return angle;
+    return angle + (std::signbit(y) ? -pi<Scalar> : pi<Scalar>);
+  }
+  return (y > Scalar(0) ? pi<Scalar> : -pi<Scalar>) / Scalar(2) - std::atan(x / y);
+}
+
 /// @brief Wrap an angle to (-pi, pi]: wrapAngle(a) = a - 2 pi k for the one integer k that lands there.
 /// @return NaN for a non-finite angle (no exception, no loop).
 template <typename Scalar> Scalar wrapAngle(Scalar angle) {

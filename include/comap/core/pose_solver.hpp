@@ -82,7 +82,7 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   // step) starts at once: the heading is atan2(W cross, W dot).
   const double dot_w = sum_w * sum_ab.sum() - sum_a.dot(sum_b);
   const double cross_w = sum_w * (sum_ab_swapped.x() - sum_ab_swapped.y()) - (sum_a.x() * sum_b.y() - sum_a.y() * sum_b.x());
-  double heading = std::atan2(cross_w, dot_w);
+  double heading = atan2ByAtan(cross_w, dot_w);
   const double inv_w = 1.0 / sum_w;  // three divisions in all: 1 / W, 1 / |(dot, cross)|, 1 / S
   const V mean_a = sum_a * inv_w;
   const V mean_b = sum_b * inv_w;
