@@ -123,12 +123,15 @@ void fuseAfterFirstPass(UnknownLandmarkEstimate<Scalar>& entry, const std::vecto
     rest.placements.push_back(entry.placements[k]);
   }
   if (!rest.placements.empty()) fusePlacements(rest, gate);
-  UnknownLandmarkEstimate<Scalar> all = entry;  // the largest pairwise distance over every placement
-  all.outliers.clear();
-  all.conflict = false;
-  all.max_mahalanobis_squared = Scalar(0);
-  fusePlacements(all, gate);
-  entry.max_mahalanobis_squared = all.max_mahalanobis_squared;
+  entry.max_mahalanobis_squared = Scalar(0);  // the largest pairwise distance over every placement
+  for (std::size_t i = 0; i < entry.placements.size(); ++i) {
+    for (std::size_t j = i + 1; j < entry.placements.size(); ++j) {
+      entry.max_mahalanobis_squared =
+          std::max(entry.max_mahalanobis_squared,
+                   mahalanobisSquared<Scalar>(entry.placements[i].p_map - entry.placements[j].p_map,
+                                              entry.placements[i].covariance + entry.placements[j].covariance));
+    }
+  }
   entry.conflict = was_conflict || rest.conflict || rest.placements.empty();
   entry.outliers.clear();
   if (entry.conflict) {
