@@ -303,7 +303,9 @@ template <typename Scalar> class Area {
     Whitened whitened;
     whitened.factor = covarianceSqrt<Real>(covariance.template cast<Real>());
     const Vector2<detail::Wide<Scalar>> mean(double(m.x()), double(m.y()));
-    for (const auto& vertex : vertices_) whitened.vertices.push_back(root * (vertex.template cast<double>() - mean));
+    for (const auto& vertex : vertices_) {
+      whitened.vertices.push_back(product(root, Vector2<Real>(Real(vertex.x()) - mean.x(), Real(vertex.y()) - mean.y())));
+    }
     return whitened;
   }
 

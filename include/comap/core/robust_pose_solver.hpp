@@ -94,8 +94,9 @@ bool pairPose(const Correspondence<Scalar>& a, const Correspondence<Scalar>& b, 
     return false;
   }
   pose.heading = std::atan2(cross, dot);
-  const Vector2<Scalar> t = Scalar(0.5) * (a.p_map + b.p_map) - Pose2<Scalar>{Scalar(0), Scalar(0), pose.heading}.rotation() *
-                                                                 (Scalar(0.5) * (a.p_robot + b.p_robot));
+  const Vector2<Scalar> robot_mid = Scalar(0.5) * (a.p_robot + b.p_robot);
+  const Vector2<Scalar> t = Scalar(0.5) * (a.p_map + b.p_map) -
+                            product(Pose2<Scalar>{Scalar(0), Scalar(0), pose.heading}.rotation(), robot_mid);
   pose.x = t.x();
   pose.y = t.y();
   return true;

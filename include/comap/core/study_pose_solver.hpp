@@ -69,13 +69,20 @@ StudyPairSolution<Scalar> solveStudySystem(const Correspondence<Scalar>& first, 
   n1 << -first.p_robot.y(), first.p_robot.x(), first.p_robot.x(), first.p_robot.y();
   const Matrix2<Scalar> n1_m = product(n1, m_scaled);
   StudyPairSolution<Scalar> solution;
-  solution.inverse << m_scaled(0, 0), m_scaled(0, 1), -m_scaled(0, 0), -m_scaled(0, 1),  //
-      m_scaled(1, 0), m_scaled(1, 1), -m_scaled(1, 0), -m_scaled(1, 1),                   //
-      Scalar(1) - n1_m(0, 0), -n1_m(0, 1), n1_m(0, 0), n1_m(0, 1),                        //
-      -n1_m(1, 0), Scalar(1) - n1_m(1, 1), n1_m(1, 0), n1_m(1, 1);
+  for (int r = 0; r < 2; ++r) {  // coefficient by coefficient: cheaper to compile than 4x4 expressions
+    for (int c = 0; c < 2; ++c) {
+      solution.inverse(r, c) = m_scaled(r, c);
+      solution.inverse(r, c + 2) = -m_scaled(r, c);
+      solution.inverse(r + 2, c) = (r == c ? Scalar(1) : Scalar(0)) - n1_m(r, c);
+      solution.inverse(r + 2, c + 2) = n1_m(r, c);
+    }
+  }
   const Vector2<Scalar> sin_cos = product(m_scaled, Vector2<Scalar>(first.p_map - second.p_map));
   const Vector2<Scalar> lever = product(n1, sin_cos);
-  solution.u << sin_cos.x(), sin_cos.y(), first.p_map.x() - lever.x(), first.p_map.y() - lever.y();
+  solution.u(0) = sin_cos.x();
+  solution.u(1) = sin_cos.y();
+  solution.u(2) = first.p_map.x() - lever.x();
+  solution.u(3) = first.p_map.y() - lever.y();
   return solution;
 }
 
@@ -140,21 +147,24 @@ Result<PoseEstimate<Scalar>> solveStudyLocal(const std::vector<Correspondence<Sc
       const Scalar c_clamped = std::clamp(c, Scalar(-1), Scalar(1));
       const Scalar sine_of_heading = std::max(std::sqrt(Scalar(1) - c_clamped * c_clamped), kStudyMinimumSine<Scalar>);
       const Scalar d_heading_d_cos = (s >= Scalar(0) ? Scalar(-1) : Scalar(1)) / sine_of_heading;
-      Matrix2<Scalar> rotation_u;
-      rotation_u << c, -s, s, c;
       const std::size_t members[2] = {i, j};
       for (int m = 0; m < 2; ++m) {
-        Eigen::Matrix<Scalar, 4, 2> by[2];  // d u / d l_k (robot point), d u / d g_k (map point)
+        // d u / d l_k (robot point, [0]) and d u / d g_k (map point, [1]), 4 x 2 each, by
+        // coefficients: d u / d l_k = -(d u / d g_k) [c -s; s c].
+        Scalar by[2][4][2];
         for (int row = 0; row < 4; ++row) {
-          for (int column = 0; column < 2; ++column) by[1](row, column) = solution.inverse(row, 2 * m + column);
+          const Scalar g0 = solution.inverse(row, 2 * m), g1 = solution.inverse(row, 2 * m + 1);
+          by[1][row][0] = g0;
+          by[1][row][1] = g1;
+          by[0][row][0] = -(g0 * c + g1 * s);
+          by[0][row][1] = -(-g0 * s + g1 * c);
         }
-        by[0] = -product(by[1], rotation_u);
         auto& k = sensitivity[members[m]];
         for (int point = 0; point < 2; ++point) {
           for (int column = 0; column < 2; ++column) {
-            k.position[point](0, column) += by[point](2, column);
-            k.position[point](1, column) += by[point](3, column);
-            const Scalar d_heading = d_heading_d_cos * by[point](1, column);  // d h = d h / d cos * d u_1
+            k.position[point](0, column) += by[point][2][column];
+            k.position[point](1, column) += by[point][3][column];
+            const Scalar d_heading = d_heading_d_cos * by[point][1][column];  // d h = d h / d cos * d u_1
             k.heading[point](column) += d_heading;
             k.heading_cos[point](column) += cos_heading * d_heading;
             k.heading_sin[point](column) += sin_heading * d_heading;
@@ -190,15 +200,21 @@ Result<PoseEstimate<Scalar>> solveStudyLocal(const std::vector<Correspondence<Sc
     const Matrix2<Scalar>* point_covariance[2] = {&correspondences[k].cov_robot, &correspondences[k].cov_map};
     for (int point = 0; point < 2; ++point) {
       // d atan2(S, C) = (C dS - S dC) / (S^2 + C^2) with dS = sum cos h_p dh_p, dC = -sum sin h_p dh_p.
-      Eigen::Matrix<Scalar, 3, 2> jacobian;
+      Scalar jacobian[3][2];  // of (x0, y0, heading) by this point
       for (int column = 0; column < 2; ++column) {
-        jacobian(0, column) = sensitivity[k].position[point](0, column) / count;
-        jacobian(1, column) = sensitivity[k].position[point](1, column) / count;
-        jacobian(2, column) = arithmetic ? sensitivity[k].heading[point](column) / count
+        jacobian[0][column] = sensitivity[k].position[point](0, column) / count;
+        jacobian[1][column] = sensitivity[k].position[point](1, column) / count;
+        jacobian[2][column] = arithmetic ? sensitivity[k].heading[point](column) / count
                                          : (sum_cos * sensitivity[k].heading_cos[point](column) +
                                             sum_sin * sensitivity[k].heading_sin[point](column)) / resultant;
       }
-      covariance += congruence(jacobian, *point_covariance[point]);
+      const Matrix2<Scalar>& p = *point_covariance[point];
+      for (int a = 0; a < 3; ++a) {  // covariance += J P J^T
+        for (int b = 0; b < 3; ++b) {
+          covariance(a, b) += jacobian[a][0] * (p(0, 0) * jacobian[b][0] + p(0, 1) * jacobian[b][1]) +
+                              jacobian[a][1] * (p(1, 0) * jacobian[b][0] + p(1, 1) * jacobian[b][1]);
+        }
+      }
     }
   }
   fillPoseQuality(used, estimate);

@@ -68,9 +68,12 @@ bool placeSightedRobot(const JointProblem<Scalar>& problem, const Correspondence
     const Scalar heading = wrapAngle(std::atan2(to_point.y(), to_point.x()) - std::atan2(seen.p_robot.y(), seen.p_robot.x()));
     const Matrix2<Scalar> rotation = observer.rotation();
     Matrix3<Scalar> covariance = Matrix3<Scalar>::Zero();
-    covariance.template topLeftCorner<2, 2>() = state.pose_covariances[sighting.observer].template topLeftCorner<2, 2>() +
-                                                rotation * sighting.covariance * rotation.transpose();
-    covariance(2, 2) = (covariance.template topLeftCorner<2, 2>().trace() + seen.cov_robot.trace() + seen.cov_map.trace()) /
+    const Matrix2<Scalar> seen_in_map = congruence(rotation, sighting.covariance);  // R C R^T
+    const Matrix3<Scalar>& observer_covariance = state.pose_covariances[sighting.observer];
+    for (int a = 0; a < 2; ++a) {
+      for (int b = 0; b < 2; ++b) covariance(a, b) = observer_covariance(a, b) + seen_in_map(a, b);
+    }
+    covariance(2, 2) = (covariance(0, 0) + covariance(1, 1) + seen.cov_robot.trace() + seen.cov_map.trace()) /
                        seen.p_robot.squaredNorm();
     state.localized[r] = true;
     state.poses[r] = Pose2<Scalar>{t.x(), t.y(), heading};

@@ -318,7 +318,8 @@ Result<JointIteration<Scalar>> iterateJoint(JointSystem<Scalar>& system, const J
     }
     ldlt.compute(damped);
     if (ldlt.info() != Eigen::Success) return Error::kNoConvergence;
-    Vector candidate = system.x + ldlt.solve(-gradient);
+    const Vector newton = ldlt.solve(gradient);  // the step is -newton (one solve type with the marginals)
+    Vector candidate = system.x - newton;
     for (const int offset : system.robot_offset) {
       if (offset >= 0) candidate(offset + 2) = wrapAngle(candidate(offset + 2));
     }
