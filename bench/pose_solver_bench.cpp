@@ -33,6 +33,7 @@ template <typename Scalar> void BM_EigenUmeyama(benchmark::State& state) {
   // The peer has no covariance: checked against comap's closed form with equal weights (the same
   // unweighted least squares), to 1 cm and 1 mrad.
   std::vector<comap::WeightedPointPair<Scalar>> unweighted;
+  unweighted.reserve(problem.size());
   for (const auto& c : problem) unweighted.push_back({c.p_robot, c.p_map, Scalar(1)});
   const auto reference = comap::solvePose2(unweighted, comap::GeometryGate{std::numeric_limits<double>::infinity()});
   const auto transform = Eigen::umeyama(robot, map, false);

@@ -88,8 +88,8 @@ TEST_SUITE("naomark_pair") {
 
   TEST_CASE("over 2000 noisy detections: the marks' order swaps as often as the range noise says, and NEES is near 3") {
     // The ranges 3.0 and 3.3 m differ by 0.3 m against a range noise of about 0.1 m each: when
-    // the noise swaps them, the data support the pose turned about (ML finds it: the lower
-    // minimum), which no Gaussian covariance covers. That happens with probability
+    // the noise swaps them, the data support the pose turned about, where ML (started from the
+    // closed form, which swaps too) converges; no Gaussian covariance covers that. That happens with probability
     // Phi(-0.3 / sqrt(s1^2 + s2^2)), s_k the noise-free radial sigmas.
     const auto clean = twoMarks(nullptr);
     double radial = 0.0;

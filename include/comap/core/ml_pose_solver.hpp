@@ -163,47 +163,6 @@ Result<PoseEstimate<Scalar>> refineValidated(const std::vector<Correspondence<Sc
   return estimate;
 }
 
-/// The pose minimizing sum |A_i (R^T g_i - l_i - tau)|^2 over tau = R^T t for each of 64 headings
-/// (A_i = informationSqrt(cov_robot_i + cov_map_i): the whitened residuals with the map
-/// covariance's rotation neglected), the best of them: tau solves (sum O_i) tau = sum O_i v_i,
-/// O_i = A_i^T A_i, v_i = R^T g_i - l_i, through covarianceFromInformation(). Relative to the
-/// landmarks' centroid (MapCentre).
-template <typename Scalar> Pose2<Scalar> scanHeadings(const std::vector<Correspondence<Scalar>>& correspondences) {
-  const MapCentre<Scalar> centre = MapCentre<Scalar>::of(correspondences);
-  std::vector<Matrix2<Scalar>> information(correspondences.size());
-  Matrix2<Scalar> total = Matrix2<Scalar>::Zero();
-  for (std::size_t k = 0; k < correspondences.size(); ++k) {
-    information[k] = informationOf<Scalar>(correspondences[k].cov_robot + correspondences[k].cov_map);
-    total += information[k];
-  }
-  const Matrix2<Scalar> total_inverse = covarianceFromInformation(total);
-  Pose2<Scalar> best = centre.toMap(Pose2<Scalar>{});
-  Scalar best_cost = std::numeric_limits<Scalar>::infinity();
-  constexpr int kHeadings = 64;
-  for (int h = 0; h < kHeadings; ++h) {
-    const Scalar heading = wrapAngle(Scalar(2) * pi<Scalar> * Scalar(h) / Scalar(kHeadings));
-    const Scalar c = std::cos(heading), s = std::sin(heading);
-    Vector2<Scalar> weighted = Vector2<Scalar>::Zero();
-    std::vector<Vector2<Scalar>> v(correspondences.size());
-    for (std::size_t k = 0; k < correspondences.size(); ++k) {
-      const Vector2<Scalar> g = centre.toLocal(correspondences[k].p_map);
-      v[k] = Vector2<Scalar>(c * g.x() + s * g.y(), c * g.y() - s * g.x()) - correspondences[k].p_robot;
-      weighted += product(information[k], v[k]);
-    }
-    const Vector2<Scalar> tau = product(total_inverse, weighted);
-    Scalar cost = Scalar(0);
-    for (std::size_t k = 0; k < correspondences.size(); ++k) {
-      const Vector2<Scalar> r = v[k] - tau;
-      cost += r.dot(product(information[k], r));
-    }
-    if (cost < best_cost) {
-      best_cost = cost;
-      best = centre.toMap(Pose2<Scalar>{c * tau.x() - s * tau.y(), s * tau.x() + c * tau.y(), heading});  // t = R tau
-    }
-  }
-  return best;
-}
-
 /// solvePoseMaximumLikelihood() on checked correspondences. The closed form's gate is on its
 /// isotropic heading sigma (w = 2 / tr C), which a range variance growing with d^4 inflates far
 /// beyond the full covariances' own: the start is not gated, the ML covariance is (checkGeometry
@@ -215,19 +174,7 @@ Result<PoseEstimate<Scalar>> maximumLikelihoodValidated(const std::vector<Corres
   const GeometryGate ungated{std::numeric_limits<double>::infinity()};
   const auto start = solveClosedForm<Scalar>(correspondences, ungated);
   if (!start) return start.error();
-  auto refined = refineValidated(correspondences, start->T_map_robot, options, roots);
-  // Where the isotropic start's own heading sigma is large (two marks nearly on one line of sight,
-  // seen with range noise far above the bearing noise), its heading can be off by more than the
-  // basin of the minimum (by pi when range noise swaps the marks' order): start also from the best
-  // heading of a scan of the cost minimized over the translation, and keep the lower minimum.
-  if (std::sqrt(static_cast<double>(start->cov_pose(2, 2))) > GeometryGate{}.max_heading_sigma) {
-    const Pose2<Scalar> scanned = scanHeadings(correspondences);
-    if (auto alternative = refineValidated(correspondences, scanned, options, roots);
-        alternative && (!refined || alternative->cost < refined->cost)) {
-      refined = std::move(alternative);
-    }
-  }
-  return refined;
+  return refineValidated(correspondences, start->T_map_robot, options, roots);
 }
 
 }  // namespace detail

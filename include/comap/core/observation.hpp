@@ -5,8 +5,10 @@
 #include <comap/core/result.hpp>
 #include <comap/core/types.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace comap {
 
@@ -70,6 +72,22 @@ template <typename Scalar> Status checkCovariance(const Matrix2<Scalar>& covaria
 template <typename Scalar> Status checkObservation(const Observation<Scalar>& observation) {
   if (!observation.p_robot.allFinite()) return Error::kNonFiniteInput;
   return checkCovariance(observation.covariance);
+}
+
+/// @brief Is one robot's list of observations usable: every id non-zero (NAOqi's "no mark"),
+/// every observation valid (checkObservation), no id twice (a repeat is an error, not an average).
+/// @return kInvalidId, kNonFiniteInput, kInvalidCovariance or kDuplicateId
+template <typename Scalar> Status checkObservationList(const std::vector<Observation<Scalar>>& observations) {
+  std::vector<LandmarkId> ids;
+  ids.reserve(observations.size());
+  for (const auto& observation : observations) {
+    if (observation.id == 0) return Error::kInvalidId;
+    if (const Status valid = checkObservation(observation); !valid) return valid.error();
+    ids.push_back(observation.id);
+  }
+  std::sort(ids.begin(), ids.end());
+  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) return Error::kDuplicateId;
+  return {};
 }
 
 using Observationf = Observation<float>;

@@ -117,7 +117,7 @@ template <typename Scalar> struct Consensus {
 template <typename Scalar>
 Consensus<Scalar> settleConsensus(const std::vector<Correspondence<Scalar>>& correspondences,
                                   const std::vector<Matrix2<Scalar>>& roots, Pose2<Scalar> pose,
-                                  std::vector<char> inlier, Scalar gate, const RefineOptions<Scalar>& options) {
+                                  std::vector<char>&& inlier, Scalar gate, const RefineOptions<Scalar>& options) {
   const std::size_t n = correspondences.size();
   Consensus<Scalar> consensus;
   consensus.inlier = std::move(inlier);
@@ -335,7 +335,7 @@ Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Sc
   // The fit of all, exactly solvePoseMaximumLikelihood()'s; it is the answer when all of them
   // pass the gate. One that does not pass, or does not converge (a misread can stall
   // Gauss-Newton), goes on to the hypotheses; degenerate geometry is the answer as it is.
-  const auto all = detail::maximumLikelihoodValidated(correspondences, options.refine, &roots);
+  auto all = detail::maximumLikelihoodValidated(correspondences, options.refine, &roots);
   if (!all && all.error() != Error::kNoConvergence) return all.error();
   const MapCentre<Scalar> centre = MapCentre<Scalar>::of(correspondences);
   const std::vector<Correspondence<Scalar>> local = centre.toLocal(correspondences);

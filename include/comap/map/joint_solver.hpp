@@ -53,15 +53,7 @@ template <typename Scalar, int N> bool isPositiveDefinite(const Eigen::Matrix<Sc
 template <typename Scalar> Status checkJointProblem(const JointProblem<Scalar>& problem) {
   const std::size_t robot_count = problem.observations.size();
   for (const auto& observations : problem.observations) {
-    std::vector<LandmarkId> ids;
-    ids.reserve(observations.size());
-    for (const auto& observation : observations) {
-      if (observation.id == 0) return Error::kInvalidId;
-      if (const Status valid = checkObservation(observation); !valid) return valid.error();
-      ids.push_back(observation.id);
-    }
-    std::sort(ids.begin(), ids.end());
-    if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) return Error::kDuplicateId;
+    if (const Status valid = checkObservationList(observations); !valid) return valid.error();
   }
   for (const auto& sighting : problem.sightings) {
     if (sighting.observer >= robot_count || sighting.target >= robot_count || sighting.observer == sighting.target) {

@@ -111,15 +111,7 @@ template <typename Scalar> class SharedMap {
   Status addRobot(const std::string& name, const std::vector<Observation<Scalar>>& observations) {
     if (name.empty()) return Error::kEmptyInput;
     if (findRobot(name) != nullptr) return Error::kDuplicateId;
-    std::vector<LandmarkId> ids;
-    ids.reserve(observations.size());
-    for (const auto& observation : observations) {
-      if (observation.id == 0) return Error::kInvalidId;
-      if (const Status valid = checkObservation(observation); !valid) return valid.error();
-      ids.push_back(observation.id);
-    }
-    std::sort(ids.begin(), ids.end());
-    if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) return Error::kDuplicateId;
+    if (const Status valid = checkObservationList(observations); !valid) return valid.error();
     robots_.push_back({name, observations, Error::kRobotNotLocalized});
     solved_ = false;
     return {};
