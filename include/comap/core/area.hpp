@@ -304,7 +304,8 @@ template <typename Scalar> class Area {
     whitened.factor = covarianceSqrt<Real>(covariance.template cast<Real>());
     const Vector2<detail::Wide<Scalar>> mean(double(m.x()), double(m.y()));
     for (const auto& vertex : vertices_) {
-      whitened.vertices.push_back(product(root, Vector2<Real>(Real(vertex.x()) - mean.x(), Real(vertex.y()) - mean.y())));
+      const Real dx = static_cast<Real>(vertex.x()) - mean.x(), dy = static_cast<Real>(vertex.y()) - mean.y();
+      whitened.vertices.push_back(product(root, Vector2<Real>(dx, dy)));
     }
     return whitened;
   }
