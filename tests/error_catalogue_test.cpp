@@ -1,10 +1,11 @@
-// The README's table of errors against the code: it lists every comap::Error enumerator of
+// The error catalogue (docs/errors.md) against the code: it lists every comap::Error enumerator of
 // result.hpp and no other, and each one comes out of a public entry point as the table says.
 #include <comap/core/angles.hpp>
 #include <comap/core/angular_size.hpp>
 #include <comap/core/area.hpp>
 #include <comap/core/known_landmarks.hpp>
 #include <comap/core/ml_pose_solver.hpp>
+#include <comap/core/observation.hpp>
 #include <comap/core/pose_solver.hpp>
 #include <comap/core/result.hpp>
 #include <comap/core/robust_pose_solver.hpp>
@@ -61,13 +62,9 @@ std::vector<std::string> enumeratorsInSource() {
   return names;
 }
 
-/// The first column of the table under the README's `## Errors` heading.
+/// The first column of the table in docs/errors.md, the catalogue the README links to.
 std::vector<std::string> catalogueRows() {
-  const std::string readme = readText(COMAP_SOURCE_DIR "/README.md");
-  const std::size_t begin = readme.find("\n## Errors\n");
-  REQUIRE(begin != std::string::npos);
-  const std::size_t end = readme.find("\n## ", begin + 1);
-  const std::string section = readme.substr(begin, end - begin);
+  const std::string section = readText(COMAP_SOURCE_DIR "/docs/errors.md");
   std::vector<std::string> names;
   std::istringstream lines(section);
   for (std::string line; std::getline(lines, line);) {
@@ -179,13 +176,14 @@ template <typename Scalar> std::map<comap::Error, std::function<test::ErrorOf()>
     return test::errorOf(comap::io::heatMapSvgString(grid));
   };
   t[Error::kInvalidPolygon] = [=] { return test::errorOf(comap::makeArea(comap::Polygon2<Scalar>{corners[0], corners[1]})); };
+  t[Error::kBearingOutOfRange] = [=] { return test::errorOf(comap::checkRangeBearing(Scalar(2), Scalar(45))); };
   return t;
 }
 
 }  // namespace
 
 TEST_SUITE("error catalogue") {
-TEST_CASE("the README lists every Error enumerator of result.hpp once and no other") {
+TEST_CASE("docs/errors.md lists every Error enumerator of result.hpp once and no other") {
   const std::vector<std::string> enumerators = enumeratorsInSource();
   CHECK(static_cast<int>(enumerators.size()) == errorCount());
   const std::vector<std::string> rows = catalogueRows();

@@ -7,6 +7,7 @@
 #include <comap/core/area.hpp>
 #include <comap/core/correspondence.hpp>
 #include <comap/core/crlb.hpp>
+#include <comap/core/fit_test.hpp>
 #include <comap/core/fusion.hpp>
 #include <comap/core/geometry.hpp>
 #include <comap/core/grid.hpp>

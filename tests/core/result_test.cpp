@@ -27,6 +27,7 @@ constexpr comap::Error kAllErrors[] = {
     comap::Error::kMalformedInput,
     comap::Error::kInvalidGrid,
     comap::Error::kInvalidPolygon,
+    comap::Error::kBearingOutOfRange,
 };
 
 /// An error type other than comap::Error, as a parser's.

@@ -134,11 +134,29 @@ Result<PoseEstimate<Scalar>> refineValidated(const std::vector<Correspondence<Sc
     Pose2<Scalar> candidate;
     PoseNormalEquations<Scalar> next;
     bool descent = false;
-    for (int halving = 0; halving < 16 && !descent; ++halving) {
+    int halving = 0;
+    for (; halving < 16 && !descent; ++halving) {
       candidate = {pose.x + step.x(), pose.y + step.y(), wrapAngle(pose.heading + step.z())};
       next = whitened.evaluate(candidate);
       descent = next.cost <= current.cost * slack;
       if (!descent) step *= Scalar(0.5);
+    }
+    // A full step that gains less than half of what the Gauss-Newton model predicts (a large
+    // residual: Gauss-Newton zigzags across a valley, as with two close landmarks that disagree)
+    // is shortened to the minimum of the quadratic through phi(0), phi'(0) = -2 s and phi(1),
+    // alpha = s / (phi(1) - phi(0) + 2 s) (Nocedal and Wright 2006, 3.5), when that is lower.
+    if (descent && halving == 1 && current.cost - next.cost < Scalar(0.5) * step_squared) {
+      const Scalar alpha = step_squared / (next.cost - current.cost + Scalar(2) * step_squared);
+      if (alpha > Scalar(0.05) && alpha < Scalar(0.95)) {
+        const Pose2<Scalar> shorter{pose.x + alpha * step.x(), pose.y + alpha * step.y(),
+                                    wrapAngle(pose.heading + alpha * step.z())};
+        PoseNormalEquations<Scalar> at_shorter = whitened.evaluate(shorter);
+        if (at_shorter.cost < next.cost) {
+          candidate = shorter;
+          next = at_shorter;
+          step *= alpha;
+        }
+      }
     }
     const bool unchanged = candidate.x == pose.x && candidate.y == pose.y && candidate.heading == pose.heading;
     if (!descent || unchanged) {

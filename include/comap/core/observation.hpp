@@ -74,6 +74,18 @@ template <typename Scalar> Status checkObservation(const Observation<Scalar>& ob
   return checkCovariance(observation.covariance);
 }
 
+/// @brief Is a range-bearing measurement plausible: finite, range > 0, bearing in [-pi, pi]
+/// (a bearing beyond is almost surely in degrees: 30 deg read as 30 rad).
+/// @return kNonFiniteInput, kInvalidDistance or kBearingOutOfRange
+template <typename Scalar> Status checkRangeBearing(Scalar range, Scalar bearing) {
+  if (!std::isfinite(range) || !std::isfinite(bearing)) return Error::kNonFiniteInput;
+  if (!(range > Scalar(0))) return Error::kInvalidDistance;
+  // pi rounded to Scalar may lie just below the true pi: allow one rounding step.
+  const Scalar pi_bound = Scalar(3.14159265358979323846) * (Scalar(1) + std::numeric_limits<Scalar>::epsilon());
+  if (!(std::abs(bearing) <= pi_bound)) return Error::kBearingOutOfRange;
+  return {};
+}
+
 /// @brief Is one robot's list of observations usable: every id non-zero (NAOqi's "no mark"),
 /// every observation valid (checkObservation), no id twice (a repeat is an error, not an average).
 /// @return kInvalidId, kNonFiniteInput, kInvalidCovariance or kDuplicateId

@@ -24,7 +24,7 @@ enum class Error {
   kCoincidentLandmarks,   ///< known landmarks at one point (in the map or as seen by the robot)
   kDegenerateGeometry,    ///< a pose not determined in practice: landmarks nearly coincident for their noise
   kNoConvergence,         ///< an iterative solver used its iterations without converging
-  kInconsistentObservations,  ///< observations that no single pose explains (a misread id) and no majority resolves
+  kInconsistentObservations,  ///< observations that no single pose explains: they fail the chi-square fit test, or a misread id no majority resolves
   kDuplicateId,           ///< an id (landmark or robot name) given twice where it must be unique
   kInvalidId,             ///< landmark id 0, which NAOqi uses for "no mark"
   kEmptyInput,            ///< nothing to work on (no angles to average, no sweeps to fuse)
@@ -36,6 +36,7 @@ enum class Error {
   kMalformedInput,        ///< input without the documented layout: a CSV row or an SDK value of the wrong shape
   kInvalidGrid,           ///< a grid with a non-positive cell size or a value count unlike columns x rows
   kInvalidPolygon,        ///< a polygon with fewer than 3 vertices, zero area, repeated vertices or self-intersections
+  kBearingOutOfRange,     ///< a bearing outside [-pi, pi] rad: most likely given in degrees
 };
 
 /// @return a short English description of @p error, naming the problem.
@@ -51,7 +52,7 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kCoincidentLandmarks: return "known landmarks coincide";
     case Error::kDegenerateGeometry: return "pose not determined: known landmarks too close together for their noise";
     case Error::kNoConvergence: return "solver did not converge";
-    case Error::kInconsistentObservations: return "observations inconsistent (misread id?) and no majority agrees";
+    case Error::kInconsistentObservations: return "observations inconsistent: no single pose explains them within their noise";
     case Error::kDuplicateId: return "duplicate id";
     case Error::kInvalidId: return "landmark id 0 means no mark";
     case Error::kEmptyInput: return "empty input";
@@ -63,6 +64,7 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kMalformedInput: return "input does not have the documented layout";
     case Error::kInvalidGrid: return "grid cell size must be positive and values must number columns x rows";
     case Error::kInvalidPolygon: return "polygon needs 3 or more distinct vertices, non-zero area and no self-intersection";
+    case Error::kBearingOutOfRange: return "bearing outside [-pi, pi] rad (given in degrees? comap takes radians)";
   }
   return "unknown error";
 }

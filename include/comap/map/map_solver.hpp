@@ -5,6 +5,7 @@
 
 #include <comap/core/area.hpp>
 #include <comap/core/correspondence.hpp>
+#include <comap/core/fit_test.hpp>
 #include <comap/core/instantiation.hpp>
 #include <comap/core/ml_pose_solver.hpp>
 #include <comap/core/pose_diagnostics.hpp>
@@ -53,7 +54,25 @@ template <typename Scalar> struct SharedMapOptions {
   /// A pose whose position sigma sqrt(var x + var y) exceeds this is not localized in practice:
   /// the robot keeps kDegenerateGeometry [m]. Infinite (no limit) by default.
   Scalar max_position_sigma = std::numeric_limits<Scalar>::infinity();
+  /// Every pose with redundancy (2 or more known landmarks used) must pass the chi-square fit
+  /// test of the known landmarks it used (testFit()), else its robot is kInconsistentObservations.
+  FitTestOptions fit_test;
 };
+
+/// @brief The fit test of @p estimate on the known landmarks its solver used (@p known without
+/// the ids it rejected), refined from its pose.
+/// @return the test (FitTest::dof 0 when fewer than 2 were used), or an error of the ML refit
+template <typename Scalar>
+Result<FitTest<Scalar>> testPoseFit(const std::vector<Correspondence<Scalar>>& known, const PoseEstimate<Scalar>& estimate,
+                                    const FitTestOptions& options) {
+  std::vector<Correspondence<Scalar>> used;
+  used.reserve(known.size());
+  for (const auto& c : known) {
+    if (std::find(estimate.rejected.begin(), estimate.rejected.end(), c.id) == estimate.rejected.end()) used.push_back(c);
+  }
+  if (used.size() < 2 || !options.enabled) return FitTest<Scalar>{};
+  return testFit(used, std::optional<Pose2<Scalar>>(estimate.T_map_robot), options);
+}
 
 /// @brief The pose quality options of @p options applied to @p estimate: variance factor applied,
 /// position sigma gated (heading jitter is added after the placements).
@@ -86,7 +105,8 @@ Result<PoseEstimate<Scalar>> solvePose(const std::vector<Correspondence<Scalar>>
   return solvePoseMaximumLikelihood(correspondences, options.robust.refine);
 }
 
-/// @brief Each robot alone: solvePose() from the known landmarks it sees, qualifyPose(), its
+/// @brief Each robot alone: solvePose() from the known landmarks it sees, the fit test of the ones
+/// it used (testPoseFit(): kInconsistentObservations when it fails), qualifyPose(), its
 /// placements of the unknown landmarks, then every landmark's fusePlacements() and applyArea().
 template <typename Scalar>
 MapSolution<Scalar> solveIndependently(const SharedMap<Scalar>& map, const SharedMapOptions<Scalar>& options) {
@@ -96,6 +116,10 @@ MapSolution<Scalar> solveIndependently(const SharedMap<Scalar>& map, const Share
   for (const auto& robot : map.robots()) {
     const Association<Scalar> association = associate(map.knownLandmarks(), robot.observations);
     Result<PoseEstimate<Scalar>> estimate = solvePose(association.known, options);
+    if (estimate) {
+      const auto fit = testPoseFit(association.known, *estimate, options.fit_test);
+      if (fit && !fit->consistent) estimate = Error::kInconsistentObservations;
+    }
     if (estimate) {
       if (const Status qualified = qualifyPose(*estimate, options); !qualified) estimate = qualified.error();
     }
@@ -132,27 +156,48 @@ class LeftOut {
   std::vector<std::pair<LandmarkId, std::size_t>> pairs_;
 };
 
-/// The joint problem of @p map without the (landmark id, robot index) observations in @p left_out.
+/// The robots whose own known landmarks, after the robust solver's rejections, fail the fit test.
+template <typename Scalar> std::vector<char> inconsistentRobots(const SharedMap<Scalar>& map, const SharedMapOptions<Scalar>& options) {
+  std::vector<char> inconsistent(map.robots().size(), 0);
+  if (!options.fit_test.enabled) return inconsistent;
+  for (std::size_t r = 0; r < map.robots().size(); ++r) {
+    const auto known = associate(map.knownLandmarks(), map.robots()[r].observations).known;
+    if (known.size() < 2) continue;
+    const auto alone = solvePoseRobust(known, options.robust);
+    if (!alone) continue;
+    const auto fit = testPoseFit(known, *alone, options.fit_test);
+    inconsistent[r] = fit && !fit->consistent;
+  }
+  return inconsistent;
+}
+
+/// The joint problem of @p map without the (landmark id, robot index) observations in @p left_out
+/// and without the @p inconsistent robots' observations and sightings.
 template <typename Scalar>
-JointProblem<Scalar> jointProblemOf(const SharedMap<Scalar>& map, const LeftOut& left_out) {
+JointProblem<Scalar> jointProblemOf(const SharedMap<Scalar>& map, const LeftOut& left_out,
+                                    const std::vector<char>& inconsistent) {
   JointProblem<Scalar> problem;
   problem.known = map.knownLandmarks();
   for (std::size_t r = 0; r < map.robots().size(); ++r) {
     problem.observations.emplace_back();
+    if (inconsistent[r]) continue;
     for (const auto& observation : map.robots()[r].observations) {
       if (!left_out.contains(observation.id, r)) problem.observations.back().push_back(observation);
     }
   }
-  problem.sightings = map.sightings();
+  for (const auto& sighting : map.sightings()) {
+    if (!inconsistent[sighting.observer] && !inconsistent[sighting.target]) problem.sightings.push_back(sighting);
+  }
   return problem;
 }
 
 /// Each robot's pose from the joint @p solution (qualified; an unreachable robot gets the error
-/// its own known landmarks give), and each localized robot's placement of every unknown landmark it
-/// observed (those left out of the solve included).
+/// its own known landmarks give, an @p inconsistent one kInconsistentObservations), and each
+/// localized robot's placement of every unknown landmark it observed (those left out of the solve
+/// included).
 template <typename Scalar>
 PlacementsById<Scalar> placeWithJointPoses(const SharedMap<Scalar>& map, const JointSolution<Scalar>& solution,
-                                           const SharedMapOptions<Scalar>& options,
+                                           const SharedMapOptions<Scalar>& options, const std::vector<char>& inconsistent,
                                            std::vector<Result<PoseEstimate<Scalar>>>& estimates) {
   PlacementsById<Scalar> unknown_by_id;
   SharedMapOptions<Scalar> quality = options;
@@ -161,6 +206,10 @@ PlacementsById<Scalar> placeWithJointPoses(const SharedMap<Scalar>& map, const J
   for (std::size_t r = 0; r < map.robots().size(); ++r) {
     const auto& robot = map.robots()[r];
     const JointRobot<Scalar>& solved = solution.robots[r];
+    if (inconsistent[r]) {
+      estimates.push_back(Error::kInconsistentObservations);
+      continue;
+    }
     if (!solved.pose) {
       // Unreachable: say why it cannot be localized on its own (kTooFewLandmarks, ...).
       const auto alone = solvePoseRobust(associate(map.knownLandmarks(), robot.observations).known, options.robust);
@@ -188,7 +237,8 @@ PlacementsById<Scalar> placeWithJointPoses(const SharedMap<Scalar>& map, const J
 }  // namespace detail
 
 /// @brief All robots and unknown landmarks in one solveJoint() (marginals of all; the
-/// initialization's robust options are options.robust), then: every covariance times the joint
+/// initialization's robust options are options.robust; a robot whose own known landmarks fail the
+/// fit test after the robust solver's rejections is left out, kInconsistentObservations), then: every covariance times the joint
 /// a-posteriori variance factor max(1, JointSolution::variance_factor) when scale_by_fit, each
 /// pose qualifyPose()'d (num_used: the robot's observations and sightings), placements with the
 /// joint poses through the fusion gate; the observations it leaves out (`outliers`; all of a
@@ -208,8 +258,9 @@ Result<MapSolution<Scalar>> solveJointly(const SharedMap<Scalar>& map, const Sha
   MapSolution<Scalar> result;
   result.solver_used = PoseSolver::kJoint;
   PlacementsById<Scalar> unknown_by_id;
+  const std::vector<char> inconsistent = detail::inconsistentRobots(map, options);
   for (int pass = 0; pass < 2; ++pass) {
-    auto solution = solveJoint(detail::jointProblemOf(map, left_out), joint);
+    auto solution = solveJoint(detail::jointProblemOf(map, left_out, inconsistent), joint);
     if (solution && !solution->converged) solution = Error::kNoConvergence;
     if (!solution) return solution.error();
     if (options.scale_by_fit) {
@@ -217,7 +268,7 @@ Result<MapSolution<Scalar>> solveJointly(const SharedMap<Scalar>& map, const Sha
       for (auto& robot : solution->robots) robot.covariance *= factor;
       for (auto& landmark : solution->landmarks) landmark.covariance *= factor;
     }
-    unknown_by_id = detail::placeWithJointPoses(map, *solution, options, result.estimates);
+    unknown_by_id = detail::placeWithJointPoses(map, *solution, options, inconsistent, result.estimates);
     if (pass == 0) {
       for (auto& entry : unknown_by_id) {
         fusePlacements(entry, gate);
