@@ -152,7 +152,8 @@ template <typename Scalar> std::string mapCsvString(const SharedMap<Scalar>& map
   return out.str();
 }
 
-/// @brief Write the map CSV to @p path whole or not at all (writeFileWhole: `path.tmp`, then rename).
+/// @brief Write the map CSV to @p path whole or not at all (writeFileWhole: a regular file replaced
+/// through a temporary beside it, a symbolic link's target replaced, a FIFO or "-" written through).
 /// @return kIoError when the temporary file cannot be written or renamed (it is then removed)
 template <typename Scalar>
 Status writeMapCsvFile(const SharedMap<Scalar>& map, const std::string& path, const MapCsvOptions& options = {}) {
