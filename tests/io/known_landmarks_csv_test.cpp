@@ -49,10 +49,13 @@ TEST_CASE_TEMPLATE("known landmark columns may come in any order and any case", 
   CHECK(landmarks->all()[0].p_map.y() == Scalar(2.5));
 }
 
-TEST_CASE_TEMPLATE("a header without rows gives no known landmarks", Scalar, float, double) {
-  const auto landmarks = parse<Scalar>("id,x,y\n# nothing yet\n");
-  REQUIRE(landmarks);
-  CHECK(landmarks->empty());
+TEST_CASE_TEMPLATE("a file without known landmarks is one error at its header", Scalar, float, double) {
+  const auto header_only = parse<Scalar>("# surveyed marks\nid,x,y\n# nothing yet\n\n");
+  CHECK(test::errorOf(header_only) == comap::Error::kEmptyInput);
+  CHECK(message(header_only) == "known.csv:2: no known landmarks in the file");
+  const auto nothing = parse<Scalar>("");
+  CHECK(test::errorOf(nothing) == comap::Error::kEmptyInput);
+  CHECK(message(nothing) == "known.csv: no known landmarks in the file");
 }
 
 TEST_CASE_TEMPLATE("bad known landmark files name file line and column", Scalar, float, double) {
@@ -64,7 +67,7 @@ TEST_CASE_TEMPLATE("bad known landmark files name file line and column", Scalar,
   SUBCASE("empty file") {
     const auto r = parse<Scalar>("# only a comment\n");
     CHECK(test::errorOf(r) == comap::Error::kEmptyInput);
-    CHECK(message(r) == "known.csv: no header line");
+    CHECK(message(r) == "known.csv: no known landmarks in the file");
   }
   SUBCASE("unknown column") {
     const auto r = parse<Scalar>("# c\nid,x,y,z\n1,2,3,4\n");

@@ -88,6 +88,41 @@ TEST_CASE_TEMPLATE("sigma_range and sigma_bearing columns are used", Scalar, flo
   CHECK(o.covariance(1, 1) == doctest::Approx(9 * 0.01).epsilon(1e-5));
 }
 
+TEST_CASE_TEMPLATE("a sigma_xy column gives the covariance entry exactly, negative or not", Scalar, float, double) {
+  const auto observations = parse<Scalar>("id,x,y,sigma_x,sigma_y,sigma_xy\n5,1,2,0.2,0.1,-0.015\n6,1,3,0.2,0.1,0.0125\n");
+  REQUIRE(observations);
+  REQUIRE(observations->size() == 2);
+  const auto& o = (*observations)[0];
+  CHECK(o.covariance(0, 0) == Scalar(0.2) * Scalar(0.2));
+  CHECK(o.covariance(1, 1) == Scalar(0.1) * Scalar(0.1));
+  CHECK(o.covariance(0, 1) == Scalar(-0.015));
+  CHECK(o.covariance(1, 0) == Scalar(-0.015));
+  CHECK((*observations)[1].covariance(0, 1) == Scalar(0.0125));
+  CHECK(comap::checkObservation(o));
+}
+
+TEST_CASE_TEMPLATE("a correlation column gives rho sigma_x sigma_y off the diagonal", Scalar, float, double) {
+  SUBCASE("with sigma columns") {
+    const auto observations = parse<Scalar>("Correlation,id,x,y,sigma_x,sigma_y\n0.5,5,1,2,0.2,0.1\n");
+    REQUIRE(observations);
+    const auto& o = (*observations)[0];
+    CHECK(o.covariance(0, 1) == Scalar(0.5) * Scalar(0.2) * Scalar(0.1));
+    CHECK(o.covariance(1, 0) == o.covariance(0, 1));
+    CHECK(o.covariance(0, 0) == Scalar(0.2) * Scalar(0.2));
+  }
+  SUBCASE("with the default sigmas") {
+    const auto observations = parse<Scalar>("id,x,y,correlation\n5,1,2,-0.25\n");
+    REQUIRE(observations);
+    CHECK((*observations)[0].covariance(0, 1) == Scalar(-0.25) * Scalar(0.05) * Scalar(0.05));
+  }
+}
+
+TEST_CASE_TEMPLATE("bearings of -pi and pi are accepted", Scalar, float, double) {
+  const auto observations = parse<Scalar>("id,range,bearing\n1,1,3.141592653589793\n2,1,-3.141592653589793\n3,1,-0\n");
+  REQUIRE(observations);
+  CHECK(observations->size() == 3);
+}
+
 TEST_CASE_TEMPLATE("a header without rows gives no observations", Scalar, float, double) {
   const auto observations = parse<Scalar>("id,range,bearing\n");
   REQUIRE(observations);
@@ -110,7 +145,7 @@ TEST_CASE_TEMPLATE("bad observation files name file line and column", Scalar, fl
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
     CHECK(message(r) ==
           "blue.csv:1:8: unknown column 'z' (known columns: id, x, y, range, bearing, sigma_x, sigma_y, sigma_range, "
-          "sigma_bearing)");
+          "sigma_bearing, sigma_xy, correlation)");
   }
   SUBCASE("missing id column") {
     const auto r = parse<Scalar>("x,y\n1,2\n");
@@ -141,6 +176,65 @@ TEST_CASE_TEMPLATE("bad observation files name file line and column", Scalar, fl
     const auto r = parse<Scalar>("id,range,bearing,sigma_x\n");
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
     CHECK(message(r) == "blue.csv:1:18: column 'sigma_x' does not go with range, bearing (use sigma_range, sigma_bearing)");
+  }
+  SUBCASE("covariance of the other kind") {
+    const auto r = parse<Scalar>("id,range,bearing,correlation\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) ==
+          "blue.csv:1:18: column 'correlation' does not go with range, bearing (use sigma_range, sigma_bearing)");
+  }
+  SUBCASE("sigma_xy and correlation both") {
+    const auto r = parse<Scalar>("id,x,y,correlation,sigma_xy\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) == "blue.csv:1:20: column 'sigma_xy': give the covariance as sigma_xy or as correlation, not both");
+  }
+  SUBCASE("correlation of 1") {
+    const auto r = parse<Scalar>("id,x,y,sigma_x,sigma_y,correlation\n5,1,2,0.1,0.2,1\n");
+    CHECK(test::errorOf(r) == comap::Error::kInvalidCovariance);
+    CHECK(message(r) == "blue.csv:2:15: correlation must lie in (-1, 1), got 1");
+  }
+  SUBCASE("correlation beyond -1") {
+    const auto r = parse<Scalar>("id,x,y,correlation\n5,1,2, -1.5\n");
+    CHECK(test::errorOf(r) == comap::Error::kInvalidCovariance);
+    CHECK(message(r) == "blue.csv:2:8: correlation must lie in (-1, 1), got -1.5");
+  }
+  SUBCASE("correlation too close to 1 for the number type") {
+    const std::string rho = sizeof(Scalar) == 4 ? "0.9999999" : "0.999999999999999";
+    const auto r = parse<Scalar>("id,x,y,correlation\n5,1,2," + rho + "\n");
+    CHECK(test::errorOf(r) == comap::Error::kInvalidCovariance);
+    CHECK(message(r) == "blue.csv:2:7: correlation " + rho +
+                            " makes the covariance not positive definite (its magnitude too close to 1 for this number type)");
+  }
+  SUBCASE("sigma_xy too large for the sigmas") {
+    const auto r = parse<Scalar>("id,x,y,sigma_x,sigma_y,sigma_xy\n5,1,2,0.1,0.1,-0.02\n");
+    CHECK(test::errorOf(r) == comap::Error::kInvalidCovariance);
+    CHECK(message(r) ==
+          "blue.csv:2:15: sigma_xy -0.02 makes the covariance not positive definite (|sigma_xy| must be below sigma_x "
+          "sigma_y = 0.01)");
+  }
+  SUBCASE("sigma_xy not a number") {
+    const auto r = parse<Scalar>("id,x,y,sigma_xy\n5,1,2,-\n");
+    CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
+    CHECK(message(r) == "blue.csv:2:7: sigma_xy is not a number: '-'");
+  }
+  SUBCASE("bearing in degrees") {
+    const auto r = parse<Scalar>("id,range,bearing\n84,2,0.5\n85,2,45\n");
+    CHECK(test::errorOf(r) == comap::Error::kBearingOutOfRange);
+    CHECK(message(r) ==
+          "blue.csv:3:6: bearing 45 is outside [-pi, pi]: given in degrees? comap takes radians (45 deg = 0.785398 rad)");
+  }
+  SUBCASE("bearing in [0, 2 pi)") {
+    const auto r = parse<Scalar>("bearing,range,id\n4,2,84\n");
+    CHECK(test::errorOf(r) == comap::Error::kBearingOutOfRange);
+    CHECK(message(r) ==
+          "blue.csv:2:1: bearing 4 is outside [-pi, pi]: comap takes bearings in (-pi, pi] (4 rad wraps to -2.28319 "
+          "rad); given in degrees? comap takes radians (4 deg = 0.0698132 rad)");
+  }
+  SUBCASE("negative bearing in degrees") {
+    const auto r = parse<Scalar>("id,range,bearing\n84,2,-90\n");
+    CHECK(test::errorOf(r) == comap::Error::kBearingOutOfRange);
+    CHECK(message(r) ==
+          "blue.csv:2:6: bearing -90 is outside [-pi, pi]: given in degrees? comap takes radians (-90 deg = -1.5708 rad)");
   }
   SUBCASE("wrong field count") {
     const auto r = parse<Scalar>("id,x,y\n84,1\n");

@@ -33,17 +33,22 @@ inline Result<LandmarkId, ParseError> parseLandmarkIdField(const CsvRow& row, st
 /// case, all three required, no others), then one landmark per line: id an integer > 0, x and y
 /// its map position [m], parsed strictly (csv.hpp: `#` comment lines and blank lines skipped,
 /// fields trimmed, quotes allowed). Landmarks keep the file's order; they are surveyed (zero
-/// covariance).
+/// covariance). A file without landmarks is an error: nothing could be localized from it.
 /// @param name the file name in errors
-/// @return the landmarks, or a ParseError at the offending field: kEmptyInput (no header),
+/// @return the landmarks, or a ParseError at the offending field: kEmptyInput ("no known
+/// landmarks in the file": no header (line 0) or a header and no rows (the header's line)),
 /// kMalformedInput (unknown or repeated column, missing column, wrong field count, non-numeric
 /// field), kNonFiniteInput (inf, nan), kInvalidId (id <= 0), kDuplicateId (an id used twice; the
 /// message names the line of its first use)
 template <typename Scalar>
 Result<KnownLandmarks<Scalar>, ParseError> readKnownLandmarksCsv(std::istream& in, const std::string& name) {
   static_assert(comap::detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
+  const std::string empty = "no known landmarks in the file";
   auto table = readCsv(in, name);
-  if (!table) return table.error();
+  if (!table) {
+    if (table.error().error == Error::kEmptyInput) return ParseError{Error::kEmptyInput, name, 0, 0, empty};
+    return table.error();
+  }
   const auto columns = findCsvColumns(table->header, {"id", "x", "y"});
   if (!columns) return columns.error();
   for (const char* required : {"id", "x", "y"}) {
@@ -71,6 +76,7 @@ Result<KnownLandmarks<Scalar>, ParseError> readKnownLandmarksCsv(std::istream& i
       return fieldError(row, (*columns)["id"], added.error(), toString(added.error()));
     }
   }
+  if (landmarks.empty()) return ParseError{Error::kEmptyInput, name, table->header.line, 0, empty};
   return landmarks;
 }
 

@@ -1,7 +1,8 @@
 /// @file
-/// One robot's observation file: `id,x,y` (robot frame) or `id,range,bearing` rows, optional sigma columns.
+/// One robot's observation file: `id,x,y` (robot frame) or `id,range,bearing` rows, optional sigma and covariance columns.
 #pragma once
 
+#include <comap/core/angles.hpp>
 #include <comap/core/instantiation.hpp>
 #include <comap/core/observation.hpp>
 #include <comap/core/result.hpp>
@@ -10,10 +11,13 @@
 #include <comap/io/known_landmarks_csv.hpp>
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <fstream>
 #include <istream>
 #include <map>
 #include <string>
+#include <system_error>
 #include <vector>
 
 namespace comap::io {
@@ -40,6 +44,52 @@ template <typename Scalar> Result<Scalar, ParseError> parseSigmaField(const CsvR
   return *sigma;
 }
 
+/// @p value to 6 significant digits, locale-independent (std::to_chars), e.g. 0.785398.
+inline std::string sixDigitText(double value) {
+  char buffer[32];
+  const auto [stop, status] = std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, 6);
+  COMAP_ASSERT(status == std::errc());
+  return std::string(buffer, stop);
+}
+
+/// @brief Why bearing @p text (= @p bearing, |bearing| > pi) is refused, with its reading as
+/// degrees (deg pi / 180 rad) and, when |bearing| <= 2 pi, wrapped to (-pi, pi] (bearing -+ 2 pi).
+inline std::string bearingOutOfRangeMessage(const std::string& text, double bearing) {
+  const std::string in_radians = sixDigitText(bearing * pi<double> / 180.0);
+  std::string message = "bearing " + text + " is outside [-pi, pi]: ";
+  if (std::abs(bearing) <= 2 * pi<double>) {
+    const double wrapped = bearing > 0 ? bearing - 2 * pi<double> : bearing + 2 * pi<double>;
+    message += "comap takes bearings in (-pi, pi] (" + text + " rad wraps to " + sixDigitText(wrapped) + " rad); ";
+  }
+  return message + "given in degrees? comap takes radians (" + text + " deg = " + in_radians + " rad)";
+}
+
+/// @brief The covariance entry c of an x, y row from field @p index: the value itself for
+/// sigma_xy [m^2], rho sx sy for correlation (rho in (-1, 1)); [sx^2, c; c, sy^2] must be
+/// positive definite (checkCovariance).
+/// @return parseNumberField()'s errors, or kInvalidCovariance at the field
+template <typename Scalar>
+Result<Scalar, ParseError> parseCovarianceField(const CsvRow& row, std::size_t index, const std::string& name, Scalar sx,
+                                                Scalar sy) {
+  const auto value = parseNumberField<Scalar>(row, index, name);
+  if (!value) return value.error();
+  const bool correlation = name == "correlation";
+  if (correlation && !(std::abs(*value) < Scalar(1))) {
+    return fieldError(row, index, Error::kInvalidCovariance, "correlation must lie in (-1, 1), got " + row[index]);
+  }
+  const Scalar off_diagonal = correlation ? *value * sx * sy : *value;
+  Matrix2<Scalar> covariance;
+  covariance << sx * sx, off_diagonal, off_diagonal, sy * sy;
+  if (!checkCovariance(covariance)) {
+    const std::string bound = correlation ? "its magnitude too close to 1 for this number type"
+                                          : "|sigma_xy| must be below sigma_x sigma_y = " +
+                                                sixDigitText(static_cast<double>(sx) * static_cast<double>(sy));
+    return fieldError(row, index, Error::kInvalidCovariance,
+                      name + " " + row[index] + " makes the covariance not positive definite (" + bound + ")");
+  }
+  return off_diagonal;
+}
+
 /// The column's value in @p row when the file has it, else @p fallback.
 template <typename Scalar>
 Result<Scalar, ParseError> sigmaOrDefault(const CsvRow& row, const CsvColumns& columns, const std::string& name, Scalar fallback) {
@@ -51,10 +101,13 @@ Result<Scalar, ParseError> sigmaOrDefault(const CsvRow& row, const CsvColumns& c
 /// @brief Parse one robot's observations. The header names the columns (any order, any ASCII
 /// case, each at most once, no others) and the file is one of two kinds:
 ///   id,x,y                 the landmark's position in the robot frame [m] (x forward, y left),
-///                          the study's per-robot export; optional sigma_x, sigma_y [m]:
-///                          covariance diag(sigma_x^2, sigma_y^2) in the robot frame
-///   id,range,bearing       range r [m] > 0 and bearing b [rad, counter-clockwise from x];
-///                          optional sigma_range [m], sigma_bearing [rad]: Observation::fromRangeBearing
+///                          the study's per-robot export; optional sigma_x, sigma_y [m] and one of
+///                          sigma_xy [m^2] (the covariance entry, may be negative) or correlation
+///                          rho in (-1, 1): covariance [sigma_x^2, c; c, sigma_y^2] in the robot
+///                          frame, c = sigma_xy or rho sigma_x sigma_y (0 without either column)
+///   id,range,bearing       range r [m] > 0 and bearing b [rad, counter-clockwise from x] in
+///                          [-pi, pi]; optional sigma_range [m], sigma_bearing [rad]:
+///                          Observation::fromRangeBearing
 /// A sigma column left out takes its default from @p options (0.05 m; 0.05 m and 0.02 rad); a
 /// sigma must be > 0. id is an integer > 0. Each id appears at most once: a file holds what the
 /// robot reports after fusing its sweeps (repeats are an error, not averaged, so that a misread
@@ -63,9 +116,11 @@ Result<Scalar, ParseError> sigmaOrDefault(const CsvRow& row, const CsvColumns& c
 /// @param name the file name in errors
 /// @return the observations, or a ParseError at the offending field: kEmptyInput (no header),
 /// kMalformedInput (unknown, repeated or missing column, x,y mixed with range,bearing, a sigma
-/// column of the other kind, wrong field count, non-numeric field), kNonFiniteInput (inf, nan),
-/// kInvalidId (id <= 0), kInvalidDistance (range <= 0), kInvalidCovariance (sigma <= 0, or a
-/// covariance too small for Scalar), kDuplicateId (an id repeated; the message names its first line)
+/// or covariance column of the other kind, sigma_xy with correlation, wrong field count,
+/// non-numeric field), kNonFiniteInput (inf, nan), kInvalidId (id <= 0), kInvalidDistance (range
+/// <= 0), kBearingOutOfRange (|bearing| > pi: degrees?), kInvalidCovariance (sigma <= 0, |rho| >=
+/// 1, a sigma_xy or rho that leaves the covariance not positive definite, or a covariance too small
+/// for Scalar), kDuplicateId (an id repeated; the message names its first line)
 template <typename Scalar>
 Result<std::vector<Observation<Scalar>>, ParseError> readObservationsCsv(std::istream& in, const std::string& name,
                                                                           const ObservationsCsvOptions<Scalar>& options = {}) {
@@ -74,7 +129,8 @@ Result<std::vector<Observation<Scalar>>, ParseError> readObservationsCsv(std::is
   if (!table) return table.error();
   const CsvRow& header = table->header;
   const auto found = findCsvColumns(
-      header, {"id", "x", "y", "range", "bearing", "sigma_x", "sigma_y", "sigma_range", "sigma_bearing"});
+      header, {"id", "x", "y", "range", "bearing", "sigma_x", "sigma_y", "sigma_range", "sigma_bearing", "sigma_xy",
+               "correlation"});
   if (!found) return found.error();
   const CsvColumns& columns = *found;
   if (auto id = requireCsvColumn(columns, header, "id", "every observation file needs id"); !id) return id.error();
@@ -94,8 +150,8 @@ Result<std::vector<Observation<Scalar>>, ParseError> readObservationsCsv(std::is
   const std::string pair = std::string(first) + ", " + second;
   if (auto a = requireCsvColumn(columns, header, first, "it goes with " + pair); !a) return a.error();
   if (auto b = requireCsvColumn(columns, header, second, "it goes with " + pair); !b) return b.error();
-  const char* const polar_sigmas[2] = {"sigma_range", "sigma_bearing"};
-  const char* const cartesian_sigmas[2] = {"sigma_x", "sigma_y"};
+  const std::vector<const char*> polar_sigmas = {"sigma_range", "sigma_bearing"};
+  const std::vector<const char*> cartesian_sigmas = {"sigma_x", "sigma_y", "sigma_xy", "correlation"};
   for (const char* other : cartesian ? polar_sigmas : cartesian_sigmas) {
     if (columns.has(other)) {
       return fieldError(header, columns[other], Error::kMalformedInput,
@@ -103,6 +159,12 @@ Result<std::vector<Observation<Scalar>>, ParseError> readObservationsCsv(std::is
                             (cartesian ? " (use sigma_x, sigma_y)" : " (use sigma_range, sigma_bearing)"));
     }
   }
+  if (columns.has("sigma_xy") && columns.has("correlation")) {
+    const std::size_t later = std::max(columns["sigma_xy"], columns["correlation"]);
+    return fieldError(header, later, Error::kMalformedInput,
+                      "column '" + header[later] + "': give the covariance as sigma_xy or as correlation, not both");
+  }
+  const char* const covariance_name = columns.has("sigma_xy") ? "sigma_xy" : "correlation";
 
   std::vector<Observation<Scalar>> observations;
   std::map<LandmarkId, int> first_line;
@@ -123,11 +185,22 @@ Result<std::vector<Observation<Scalar>>, ParseError> readObservationsCsv(std::is
       if (!sy) return sy.error();
       if (columns.has("sigma_x")) sigma_column = columns["sigma_x"];
       else if (columns.has("sigma_y")) sigma_column = columns["sigma_y"];
-      const Vector2<Scalar> variances(*sx * *sx, *sy * *sy);
-      observation = Observation<Scalar>::fromPoint(*id, Vector2<Scalar>(*a, *b), Matrix2<Scalar>(variances.asDiagonal()));
+      Matrix2<Scalar> covariance;
+      covariance << *sx * *sx, Scalar(0), Scalar(0), *sy * *sy;
+      // Sigmas too small for Scalar are reported below, at their column, not as a bad covariance entry.
+      if (columns.has(covariance_name) && checkCovariance(covariance)) {
+        const auto off_diagonal = detail::parseCovarianceField<Scalar>(row, columns[covariance_name], covariance_name, *sx, *sy);
+        if (!off_diagonal) return off_diagonal.error();
+        covariance(0, 1) = covariance(1, 0) = *off_diagonal;
+      }
+      observation = Observation<Scalar>::fromPoint(*id, Vector2<Scalar>(*a, *b), covariance);
     } else {
       if (!(*a > Scalar(0))) {
         return fieldError(row, columns["range"], Error::kInvalidDistance, "range must be positive, got " + row[columns["range"]]);
+      }
+      if (const Status plausible = checkRangeBearing(*a, *b); !plausible) {  // kBearingOutOfRange: the range is checked
+        return fieldError(row, columns["bearing"], plausible.error(),
+                          detail::bearingOutOfRangeMessage(row[columns["bearing"]], static_cast<double>(*b)));
       }
       const auto sr = detail::sigmaOrDefault<Scalar>(row, columns, "sigma_range", options.sigma_range);
       if (!sr) return sr.error();
