@@ -49,9 +49,20 @@ struct HeatMapOptions {
 /// Grey of the cells without a value.
 inline constexpr const char* kHeatMapMissingColour = "#a0a0a0";
 
+namespace detail {
+
+/// The look of the overlay's robots: white and dashed on a dark outline, readable on any colour.
+inline RobotLook heatMapRobotLook(double size) { return {"#ffffff", true, size, "#222222"}; }
+
+}  // namespace detail
+
 /// @brief Draw @p grid as an SVG heat map: one rectangle per cell, coloured by viridisColour((v -
 /// min) / (max - min)) over the colour range, NaN cells grey; a colour bar with ticks at nice
-/// steps and at both ends, ">=" / "<=" on its ends when values lie beyond a given range; @p overlay on top.
+/// steps and at both ends, ">=" / "<=" on its ends when values lie beyond a given range; @p overlay on
+/// top, and a legend of its symbols. Cells tile the grid without gaps at any zoom: each edge is
+/// rounded once and shared, and each cell's rectangle reaches across its right and upper
+/// neighbours (never beyond the grid), which are drawn after it and cover it, so that an
+/// anti-aliased edge blends two cells' colours and never shows the background.
 /// @return the SVG document, or kEmptyInput (no cells), kInvalidGrid (a non-positive or
 /// non-finite cell size, or values.size() != columns * rows) or kNonFiniteInput (an infinite
 /// value, a non-finite corner or overlay coordinate)
@@ -110,25 +121,62 @@ Result<std::string> heatMapSvgString(const Grid2<Scalar>& grid, const HeatMapOve
   const double extent = std::max(content.max_x - content.min_x, content.max_y - content.min_y);
   const double margin = options.margin_m >= 0.0 ? options.margin_m : 0.05 * extent;
 
-  const double legend_width = 150.0;
-  const double legend_height = 330.0;
+  // Below the colour bar, a legend of every kind of symbol drawn over the cells.
+  detail::Legend symbols;
+  if (!overlay.robots.empty()) {
+    symbols.add("robot, heading", [](SvgDocument& svg, double u, double v) {
+      detail::robotSymbol(svg, u - 7.0, v, 0.0, detail::heatMapRobotLook(0.55), nullptr, "legend-symbol");
+    });
+  }
+  if (!overlay.known_landmarks.empty()) {
+    symbols.add("known landmark", [](SvgDocument& svg, double u, double v) { detail::knownSymbol(svg, u, v, "legend-symbol"); });
+  }
+  if (!overlay.unknown_landmarks.empty()) {
+    symbols.add("unknown landmark", [](SvgDocument& svg, double u, double v) {
+      detail::unknownSymbol(svg, u, v, false, "legend-symbol");
+    });
+  }
+  if (!overlay.walls.empty()) {
+    symbols.add("wall", [](SvgDocument& svg, double u, double v) { detail::wallSample(svg, u, v, 9.0); });
+  }
+  if (overlay.area.size() >= 3) {
+    symbols.add("area outline", [](SvgDocument& svg, double u, double v) {
+      SvgStyle outline;
+      outline.stroke = "#b8b2a0";
+      svg.line(u - 9.0, v, u + 9.0, v, outline, "legend-symbol");
+    });
+  }
+  constexpr double kColourLegendHeight = 306.0;  // value label, bar, range notes, missing swatch
+  const double legend_width = std::max(150.0, symbols.empty() ? 0.0 : symbols.width(150.0));
+  const double legend_height = kColourLegendHeight + symbols.height();
   const detail::PlotLayout layout = detail::layoutPlot(content, margin, options.pixels_per_metre, options.plot_size_px,
-                                                       !options.title.empty(), legend_width, legend_height);
+                                                       !options.title.empty(), legend_width, legend_height,
+                                                       options.title.size());
   const SvgFrame& frame = layout.frame;
   SvgDocument svg(layout.width, layout.height);
   detail::drawTitle(svg, layout, options.title);
   if (options.grid) detail::drawGrid(svg, frame);
 
-  // Cells: crisp edges so that neighbours meet without hairline seams.
+  // Cells, row 0 (lowest) first, left to right: every edge rounded once to the 0.01 px svgNumber()
+  // writes, shared by the cells on both sides; each rectangle reaches to the far edge of its right
+  // and upper neighbours (drawn after it), so that what shows of it is its own cell, and the
+  // background never shows through an anti-aliased edge (a half-covered pixel of the later cell
+  // lies on the earlier one, not on white).
+  const auto rounded = [](double value) { return std::round(value * 100.0) / 100.0; };
+  std::vector<double> edge_u(std::size_t(grid.columns) + 1), edge_v(std::size_t(grid.rows) + 1);
+  for (int column = 0; column <= grid.columns; ++column) edge_u[std::size_t(column)] = rounded(frame.u(x0 + column * dx));
+  for (int row = 0; row <= grid.rows; ++row) edge_v[std::size_t(row)] = rounded(frame.v(y0 + row * dy));
   svg.beginGroup("heat-map", "shape-rendering=\"crispEdges\"");
-  const double w = dx * frame.pixels_per_metre, h = dy * frame.pixels_per_metre;
   for (int row = 0; row < grid.rows; ++row) {
+    const double top = edge_v[std::size_t(std::min(row + 2, grid.rows))];
+    const double bottom = edge_v[std::size_t(row)];
     for (int column = 0; column < grid.columns; ++column) {
+      const double left = edge_u[std::size_t(column)];
+      const double right = edge_u[std::size_t(std::min(column + 2, grid.columns))];
       const double value = double(grid.values[std::size_t(row) * std::size_t(grid.columns) + std::size_t(column)]);
       SvgStyle style;
       style.fill = std::isnan(value) ? kHeatMapMissingColour : colourOf(value);
-      svg.rect(frame.u(x0 + column * dx), frame.v(y0 + (row + 1) * dy), w, h, style,
-               std::isnan(value) ? "cell missing" : "cell");
+      svg.rect(left, top, right - left, bottom - top, style, std::isnan(value) ? "cell missing" : "cell");
     }
   }
   svg.endGroup();
@@ -143,7 +191,7 @@ Result<std::string> heatMapSvgString(const Grid2<Scalar>& grid, const HeatMapOve
   std::vector<Label> pending;
   for (const auto& robot : overlay.robots) {
     const double u = frame.u(double(robot.T_map_robot.x)), v = frame.v(double(robot.T_map_robot.y));
-    detail::robotSymbol(svg, u, v, double(robot.T_map_robot.heading), "#ffffff", true, &labels);
+    detail::robotSymbol(svg, u, v, double(robot.T_map_robot.heading), detail::heatMapRobotLook(1.0), &labels);
     pending.push_back({u, v, detail::kRobotRadius, robot.name});
   }
   for (const auto& landmark : overlay.known_landmarks) {
@@ -155,7 +203,7 @@ Result<std::string> heatMapSvgString(const Grid2<Scalar>& grid, const HeatMapOve
   }
   for (const auto& landmark : overlay.unknown_landmarks) {
     const double u = frame.u(double(landmark.p_map.x())), v = frame.v(double(landmark.p_map.y()));
-    detail::unknownSymbol(svg, u, v, false);
+    detail::unknownSymbol(svg, u, v, false, "unknown-landmark");
     labels.addObstacle({u - detail::kUnknownHalf, v - detail::kUnknownHalf, u + detail::kUnknownHalf,
                         v + detail::kUnknownHalf});
     pending.push_back({u, v, detail::kUnknownHalf, std::to_string(landmark.id)});
@@ -225,6 +273,7 @@ Result<std::string> heatMapSvgString(const Grid2<Scalar>& grid, const HeatMapOve
   tick_label.size = 11.0;
   svg.text(bar_x + 30.0, swatch_y + 12.0, options.missing_label, tick_label);
   svg.endGroup();
+  if (!symbols.empty()) symbols.draw(svg, layout.legend_x, layout.legend_y + kColourLegendHeight, legend_width);
   return svg.str();
 }
 
