@@ -8,6 +8,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 namespace io = comap::io;
@@ -48,6 +50,36 @@ template <typename Scalar> comap::SharedMap<Scalar> pictureMap() {
   REQUIRE(map.addRobot("ghost", {test::observePoint(blue, 1, corners[0], sigma)}));
   map.solve();
   return map;
+}
+
+/// @brief Known 1-4 at the corners of the 2 x 1 m rectangle; robots "a@1" and "a@2" (group "a")
+/// and "b@1" (group "b") at three poses see them all, noise-free; "b@2" sees known 1 only.
+template <typename Scalar> comap::SharedMap<Scalar> groupedMap() {
+  comap::SharedMap<Scalar> map;
+  const std::vector<comap::Vector2<Scalar>> corners = {test::point<Scalar>(0, 0), test::point<Scalar>(2, 0), test::point<Scalar>(2, 1),
+                                                       test::point<Scalar>(0, 1)};
+  for (std::size_t i = 0; i < corners.size(); ++i) REQUIRE(map.addKnownLandmark(comap::LandmarkId(i + 1), corners[i]));
+  const std::vector<std::pair<const char*, comap::Pose2<Scalar>>> robots = {
+      {"a@1", test::pose<Scalar>(0.5, 0.5, 0.0)}, {"a@2", test::pose<Scalar>(1.0, 0.5, 1.0)}, {"b@1", test::pose<Scalar>(1.5, 0.5, 2.0)}};
+  for (const auto& [name, where] : robots) {
+    std::vector<comap::Observation<Scalar>> seen;
+    for (std::size_t i = 0; i < corners.size(); ++i) seen.push_back(test::observePoint(where, comap::LandmarkId(i + 1), corners[i], Scalar(0.02)));
+    REQUIRE(map.addRobot(name, seen));
+  }
+  REQUIRE(map.addRobot("b@2", {test::observePoint(robots[2].second, 1, corners[0], Scalar(0.02))}));
+  map.solve();
+  return map;
+}
+
+/// The colour of the legend symbol drawn just before the legend text @p text ("" when none).
+std::string legendColourOf(const std::vector<test::SvgElement>& legend, const std::string& text) {
+  std::string colour;
+  for (const auto& element : legend) {
+    if (element.hasClass("legend-symbol") && element.name == "circle") colour = element.get("stroke");
+    if (element.name == "text" && element.text == text) return colour;
+    if (element.name == "text") colour.clear();
+  }
+  return "";
 }
 
 /// Picture options with a fixed scale and margin, so positions can be worked by hand.
@@ -116,8 +148,13 @@ TEST_CASE_TEMPLATE("mapSvgString writes a well-formed SVG document", Scalar, flo
   const auto& root = elements.front();
   CHECK(root.name == "svg");
   CHECK(root.get("viewBox") == "0 0 " + root.get("width") + " " + root.get("height"));
-  // Plot 3 m x 2 m at 100 px/m right of 46 px for the axis, then 22 px gap and a 200 px legend.
-  CHECK(root.number("width") == doctest::Approx(46.0 + 300.0 + 22.0 + 200.0 + 12.0));
+  // Plot 3 m x 2 m at 100 px/m right of 46 px for the axis, then 22 px gap and the legend, as wide
+  // as its longest row needs ("map frame: x right, y up": 38 + 0.62 12 24 + 8 px), and 12 px.
+  const auto legend = test::ofClass(elements, "legend-box");
+  REQUIRE(legend.size() == 1);
+  CHECK(legend[0].number("x") == doctest::Approx(46.0 + 300.0 + 22.0));
+  CHECK(legend[0].number("width") == doctest::Approx(38.0 + 0.62 * 12.0 * 24.0 + 8.0));
+  CHECK(root.number("width") == doctest::Approx(46.0 + 300.0 + 22.0 + legend[0].number("width") + 12.0));
   CHECK(svg->find("\"-0\"") == std::string::npos);
   CHECK(svg->find(" -0 ") == std::string::npos);
   CHECK(svg->find("(-0 ") == std::string::npos);
@@ -290,5 +327,164 @@ TEST_CASE_TEMPLATE("writeMapSvgFile writes the string whole and reports an unwri
   CHECK(stream.str() == *expected);
   const auto missing = folder.path() / "no such folder" / "map.svg";
   CHECK(test::errorOf(io::writeMapSvgFile(map, missing.string())) == comap::Error::kIoError);
+}
+
+TEST_CASE_TEMPLATE("robots of one group share one colour and one legend row in that colour", Scalar, float, double) {
+  const comap::SharedMap<Scalar> map = groupedMap<Scalar>();
+  io::MapSvgScene<Scalar> scene;
+  scene.robot_groups = {"a", "a", "b", "b"};
+  const auto svg = io::mapSvgString(map, scene, fixedOptions());
+  REQUIRE(svg);
+  CHECK(test::balancedTags(*svg));
+  const auto robots = test::ofClass(test::svgElements(*svg), "robot");
+  REQUIRE(robots.size() == 3);  // b@2 is not localized
+  CHECK(robots[0].get("stroke") == robots[1].get("stroke"));
+  CHECK(robots[0].get("stroke") != robots[2].get("stroke"));
+  const auto legend = test::elementsInGroup(*svg, "legend");
+  CHECK(legendColourOf(legend, "a: 2 of 2 localized") == robots[0].get("stroke"));
+  CHECK(legendColourOf(legend, "b: 1 of 2 localized") == robots[2].get("stroke"));
+  // The legend names the groups; the map labels landmarks only, not the grouped robots.
+  for (const auto& label : test::textsOfClass(test::svgElements(*svg), "label")) CHECK(label.find('@') == std::string::npos);
+  // Without groups every robot is its own, in its own colour, named on the map and in the legend.
+  const auto ungrouped = io::mapSvgString(map, io::MapSvgScene<Scalar>{}, fixedOptions());
+  REQUIRE(ungrouped);
+  const auto each = test::ofClass(test::svgElements(*ungrouped), "robot");
+  REQUIRE(each.size() == 3);
+  CHECK(each[0].get("stroke") != each[1].get("stroke"));
+  const auto each_legend = test::elementsInGroup(*ungrouped, "legend");
+  CHECK(legendColourOf(each_legend, "a@2, estimated") == each[1].get("stroke"));
+  CHECK(test::textsOfClass(test::svgElements(*ungrouped), "legend-text").back() == "map frame: x right, y up");
+  CHECK(ungrouped->find(">b@2: not localized</text>") != std::string::npos);
+  CHECK(ungrouped->find(">a@1</text>") != std::string::npos);
+}
+
+TEST_CASE_TEMPLATE("every landmark's id is written beside it, in its colour", Scalar, float, double) {
+  const auto svg = io::mapSvgString(pictureMap<Scalar>(), io::MapSvgScene<Scalar>{}, fixedOptions());
+  REQUIRE(svg);
+  const auto elements = test::svgElements(*svg);
+  const auto known = test::ofClass(elements, "known-landmark");
+  std::vector<test::SvgElement> labels;
+  for (const auto& element : test::ofClass(elements, "label")) labels.push_back(element);
+  for (const auto& [id, colour] : std::vector<std::pair<std::string, std::string>>{
+           {"1", "#1b1b1b"}, {"2", "#1b1b1b"}, {"3", "#1b1b1b"}, {"4", "#1b1b1b"}, {"5", "#1b1b1b"}, {"7", "#7b3fa0"}}) {
+    CAPTURE(id);
+    int found = 0;
+    for (const auto& label : labels) {
+      if (label.text != id) continue;
+      ++found;
+      CHECK(label.get("fill") == colour);
+    }
+    CHECK(found == 1);
+  }
+  // Beside: within 30 px of its landmark (the label's baseline start, 12 px font).
+  for (const auto& label : labels) {
+    if (label.text != "2") continue;
+    CHECK(std::abs(label.number("x") - known[1].number("cx")) < 30.0);
+    CHECK(std::abs(label.number("y") - known[1].number("cy")) < 30.0);
+  }
+  io::MapSvgOptions options = fixedOptions();
+  options.labels = false;
+  const auto unlabelled = io::mapSvgString(pictureMap<Scalar>(), io::MapSvgScene<Scalar>{}, options);
+  REQUIRE(unlabelled);
+  CHECK(test::ofClass(test::svgElements(*unlabelled), "label").empty());
+}
+
+TEST_CASE_TEMPLATE("a line joins every true position to its estimate", Scalar, float, double) {
+  const comap::SharedMap<Scalar> map = pictureMap<Scalar>();
+  io::MapSvgScene<Scalar> scene;
+  scene.true_unknown = {{7, test::point<Scalar>(0.6, 0.9)}};
+  scene.true_robots = {{"bluenao", test::pose<Scalar>(1.1, 0.4, 1.5)}, {"ghost", test::pose<Scalar>(0.2, 0.2, 0.0)}};
+  const auto svg = io::mapSvgString(map, scene, fixedOptions());
+  REQUIRE(svg);
+  const auto elements = test::svgElements(*svg);
+  // u = 46 + (x + 0.5) 100, v = 14 + (1.5 - y) 100
+  const auto landmark = test::ofClass(elements, "estimate-error");
+  REQUIRE(landmark.size() == 1);
+  CHECK(landmark[0].number("x1") == doctest::Approx(156.0));  // truth (0.6, 0.9)
+  CHECK(landmark[0].number("y1") == doctest::Approx(74.0));
+  CHECK(landmark[0].number("x2") == doctest::Approx(146.0).epsilon(1e-3));  // estimate (0.5, 0.8)
+  CHECK(landmark[0].number("y2") == doctest::Approx(84.0).epsilon(1e-3));
+  const auto pose = test::ofClass(elements, "pose-error");
+  REQUIRE(pose.size() == 1);  // ghost has no estimate to join
+  CHECK(pose[0].number("x1") == doctest::Approx(206.0));  // truth (1.1, 0.4)
+  CHECK(pose[0].number("y1") == doctest::Approx(124.0));
+  CHECK(pose[0].number("x2") == doctest::Approx(196.0).epsilon(1e-3));  // estimate (1, 0.5)
+  CHECK(pose[0].number("y2") == doctest::Approx(114.0).epsilon(1e-3));
+  CHECK(test::ofClass(elements, "true-robot").size() == 2);
+  const auto legend = test::textsOfClass(elements, "legend-text");
+  for (const char* row : {"unknown, true position", "truth to estimate", "robot, true pose"}) {
+    CAPTURE(row);
+    CHECK(std::find(legend.begin(), legend.end(), row) != legend.end());
+  }
+}
+
+TEST_CASE_TEMPLATE("ellipses are drawn with options.ellipses only", Scalar, float, double) {
+  io::MapSvgOptions options = fixedOptions();
+  const auto with = io::mapSvgString(pictureMap<Scalar>(), io::MapSvgScene<Scalar>{}, options);
+  REQUIRE(with);
+  CHECK(test::ofClass(test::svgElements(*with), "covariance").size() == 3);
+  options.ellipses = false;
+  const auto without = io::mapSvgString(pictureMap<Scalar>(), io::MapSvgScene<Scalar>{}, options);
+  REQUIRE(without);
+  CHECK(test::ofClass(test::svgElements(*without), "covariance").empty());
+  CHECK(without->find("% ellipse") == std::string::npos);  // no legend row for what is not drawn
+  CHECK(with->find("95 % ellipse") != std::string::npos);
+}
+
+TEST_CASE_TEMPLATE("the error panel draws each mapped landmark's error magnified, with its scale", Scalar, float, double) {
+  io::MapSvgScene<Scalar> scene;
+  scene.true_unknown = {{7, test::point<Scalar>(0.5, 0.9)}, {8, test::point<Scalar>(1.0, 1.0)}};  // 8 is not mapped
+  const auto svg = io::mapSvgString(pictureMap<Scalar>(), scene, fixedOptions());
+  REQUIRE(svg);
+  CHECK(test::balancedTags(*svg));
+  const auto elements = test::svgElements(*svg);
+  const auto cells = test::ofClass(elements, "error-cell");
+  REQUIRE(cells.size() == 1);
+  // A 10 cm error at 100 px/m: 34 / (0.1 * 100) = 3.4, so drawn x3, 30 px long, down (estimate below truth).
+  const auto vectors = test::ofClass(elements, "error-vector");
+  REQUIRE(vectors.size() == 1);
+  CHECK(vectors[0].number("x2") - vectors[0].number("x1") == doctest::Approx(0.0).epsilon(1e-3).scale(1.0));
+  CHECK(vectors[0].number("y2") - vectors[0].number("y1") == doctest::Approx(30.0).epsilon(1e-3));
+  CHECK(test::textsOfClass(elements, "error-panel-title") == std::vector<std::string>{"Landmark errors, drawn x3"});
+  CHECK(test::textsOfClass(elements, "error-id") == std::vector<std::string>{"7"});
+  CHECK(test::textsOfClass(elements, "error-size") == std::vector<std::string>{"10 cm"});
+  // The bar and the rings: niceStep(36 px / 300 px/m) = 0.1 m, 30 px.
+  CHECK(test::ofClass(elements, "error-scale-bar")[0].number("width") == doctest::Approx(30.0));
+  CHECK(test::ofClass(elements, "error-ring")[0].number("r") == doctest::Approx(30.0));
+  CHECK(test::textsOfClass(elements, "error-scale-text") == std::vector<std::string>{"bar, dashed rings: 10 cm (errors drawn x3)"});
+  // Beside the plot and below the legend, inside the picture.
+  const auto& root = elements.front();
+  const auto border = test::ofClass(elements, "plot-border");
+  const auto legend = test::ofClass(elements, "legend-box");
+  REQUIRE(border.size() == 1);
+  REQUIRE(legend.size() == 1);
+  CHECK(legend[0].number("x") > border[0].number("x") + border[0].number("width"));
+  CHECK(cells[0].number("x") >= legend[0].number("x"));
+  CHECK(cells[0].number("y") > legend[0].number("y") + legend[0].number("height"));
+  CHECK(cells[0].number("x") + cells[0].number("width") <= root.number("width"));
+  CHECK(cells[0].number("y") + cells[0].number("height") <= root.number("height"));
+  io::MapSvgOptions options = fixedOptions();
+  options.error_panel = false;
+  const auto without = io::mapSvgString(pictureMap<Scalar>(), scene, options);
+  REQUIRE(without);
+  CHECK(test::ofClass(test::svgElements(*without), "error-cell").empty());
+}
+
+TEST_CASE("planErrorPanel magnifies the largest error to at most 34 px by a one-digit factor") {
+  std::vector<io::detail::LandmarkErrorCell> cells(4);
+  cells[0].dx = 0.035;                 // 3.5 cm at 57 px/m: 34 / 1.995 = 17.04 -> x10
+  cells[1].dy = -0.02;
+  const auto panel = io::detail::planErrorPanel(cells, 57.0);
+  CHECK(panel.magnification == doctest::Approx(10.0));
+  CHECK(panel.columns == 3);
+  CHECK(panel.rows == 2);
+  CHECK(panel.ring_m == doctest::Approx(0.05));  // niceStep(36 / 570) = 0.05 m
+  cells[0].dx = 0.0035;                // 34 / 0.1995 = 170.4 -> x100
+  cells[1].dy = -0.002;
+  CHECK(io::detail::planErrorPanel(cells, 57.0).magnification == doctest::Approx(100.0));
+  cells[0].dx = 0.4;                   // 34 / 22.8 = 1.49 -> x1
+  CHECK(io::detail::planErrorPanel(cells, 57.0).magnification == doctest::Approx(1.0));
+  cells[0].dx = 0.08;                  // 34 / 4.56 = 7.46 -> x7
+  CHECK(io::detail::planErrorPanel(cells, 57.0).magnification == doctest::Approx(7.0));
 }
 }

@@ -9,6 +9,7 @@
 #include <locale>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace io = comap::io;
 namespace test = comap::test;
@@ -146,6 +147,20 @@ TEST_CASE("balancedTags rejects what is not well-formed") {
   CHECK_FALSE(test::balancedTags("<svg><g></svg>"));
   CHECK_FALSE(test::balancedTags("<svg></svg><svg></svg>"));
   CHECK_FALSE(test::balancedTags("<svg><text>a & b</text></svg>"));
+}
+
+TEST_CASE("svgElements reads text contents, and elementsInGroup a group's elements with nested groups") {
+  const std::string svg = "<svg><g class=\"other\"><text class=\"t\">no</text></g>"
+                          "<g class=\"legend box\"><rect class=\"a\"/><g><text class=\"t\">1 &amp; 2</text></g>"
+                          "<circle class=\"b\"/></g><text class=\"t\">after</text></svg>";
+  const auto all = test::svgElements(svg);
+  CHECK(test::textsOfClass(all, "t") == std::vector<std::string>{"no", "1 &amp; 2", "after"});
+  const auto legend = test::elementsInGroup(svg, "legend");
+  REQUIRE(legend.size() == 4);  // rect, the nested g, its text, circle
+  CHECK(legend[0].get("class") == "a");
+  CHECK(legend[2].text == "1 &amp; 2");
+  CHECK(legend[3].get("class") == "b");
+  CHECK(test::elementsInGroup(svg, "missing").empty());
 }
 
 TEST_CASE("LabelPlacer moves a label away from what it would cover") {

@@ -11,10 +11,12 @@
 
 namespace comap::test {
 
-/// One start or empty-element tag: its name and attributes (values as written, entities kept).
+/// One start or empty-element tag: its name, attributes and, for <text>, its content (values and
+/// content as written, entities kept).
 struct SvgElement {
   std::string name;
   std::map<std::string, std::string> attributes;
+  std::string text;  ///< a <text> element's characters up to its end tag
 
   bool has(const std::string& key) const { return attributes.count(key) != 0; }
   std::string get(const std::string& key) const {
@@ -23,10 +25,10 @@ struct SvgElement {
   }
   /// The attribute as a number; NaN when absent or not entirely a number.
   double number(const std::string& key) const {
-    const std::string text = get(key);
+    const std::string written = get(key);
     char* end = nullptr;
-    const double value = std::strtod(text.c_str(), &end);
-    return (text.empty() || *end != '\0') ? std::numeric_limits<double>::quiet_NaN() : value;
+    const double value = std::strtod(written.c_str(), &end);
+    return (written.empty() || *end != '\0') ? std::numeric_limits<double>::quiet_NaN() : value;
   }
   /// Whether the class attribute lists @p css_class.
   bool hasClass(const std::string& css_class) const {
@@ -60,9 +62,48 @@ inline std::vector<SvgElement> svgElements(const std::string& svg) {
       element.attributes[key] = tag.substr(i + 2, close - i - 2);
       i = close + 1;
     }
+    if (element.name == "text" && tag.back() != '/') {
+      const std::size_t close = svg.find("</text>", end);
+      if (close != std::string::npos) element.text = svg.substr(end + 1, close - end - 1);
+    }
     elements.push_back(element);
   }
   return elements;
+}
+
+/// The contents of the <text> elements of @p elements whose class lists @p css_class, in order.
+inline std::vector<std::string> textsOfClass(const std::vector<SvgElement>& elements, const std::string& css_class) {
+  std::vector<std::string> texts;
+  for (const auto& element : elements) {
+    if (element.name == "text" && element.hasClass(css_class)) texts.push_back(element.text);
+  }
+  return texts;
+}
+
+/// @brief The elements inside the first group whose class lists @p css_class (nested groups
+/// included), in document order; empty when there is no such group.
+inline std::vector<SvgElement> elementsInGroup(const std::string& svg, const std::string& css_class) {
+  for (std::size_t at = svg.find("<g "); at != std::string::npos; at = svg.find("<g ", at + 1)) {
+    const std::size_t end = svg.find('>', at);
+    if (end == std::string::npos) break;
+    const auto opening = svgElements(svg.substr(at, end - at + 1));
+    if (opening.empty() || !opening.front().hasClass(css_class)) continue;
+    int depth = 1;
+    std::size_t scan = end + 1;
+    while (depth > 0) {
+      const std::size_t open = svg.find("<g", scan), close = svg.find("</g>", scan);
+      if (close == std::string::npos) return {};
+      if (open != std::string::npos && open < close) {
+        ++depth;
+        scan = open + 2;
+      } else {
+        --depth;
+        scan = close + 4;
+      }
+    }
+    return svgElements(svg.substr(end + 1, scan - 4 - end - 1));
+  }
+  return {};
 }
 
 /// The elements of @p elements whose class lists @p css_class.

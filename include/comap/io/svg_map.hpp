@@ -1,5 +1,6 @@
 /// @file
-/// SVG picture of a shared map: area, walls, landmarks, robots, 95 % ellipses, legend and scale.
+/// SVG picture of a shared map: area, walls, landmarks, robots (coloured by robot or by group),
+/// truth, 95 % ellipses, legend, scale, and a panel of the landmark errors magnified.
 #pragma once
 
 #include <comap/core/geometry.hpp>
@@ -9,7 +10,11 @@
 #include <comap/io/svg.hpp>
 #include <comap/map/shared_map.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <functional>
+#include <map>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -32,8 +37,13 @@ template <typename Scalar> struct NamedPose {
 template <typename Scalar> struct MapSvgScene {
   std::vector<Segment2<Scalar>> walls;     ///< drawn as thick dark lines
   Polygon2<Scalar> area;                   ///< drawn as a light floor under everything
-  std::vector<NamedPose<Scalar>> true_robots;   ///< dashed grey, matched to estimates by name
+  std::vector<NamedPose<Scalar>> true_robots;   ///< dashed grey, joined to the estimate of that name
   std::vector<MapPoint<Scalar>> true_unknown;   ///< hollow squares, joined to the estimate of that id
+  /// The group of each of map.robots(), in order: one colour and one legend row per group (e.g.
+  /// "robot1" for the snapshots "robot1@..." of one robot); grouped robots are not labelled on the
+  /// map, the legend names their groups. Empty: every robot is its own group. Size 0 or
+  /// map.robots().size() (asserts).
+  std::vector<std::string> robot_groups;
 };
 
 /// Options of the map picture. Programmer errors (non-finite or out-of-range options) assert.
@@ -43,8 +53,13 @@ struct MapSvgOptions {
   double plot_size_px = 600.0;        ///< longer side of the plot when pixels_per_metre is 0
   double margin_m = -1.0;             ///< map margin around the content [m]; < 0: 8 % of the larger extent
   double ellipse_probability = 0.95;  ///< probability inside each covariance ellipse, in (0, 1)
-  bool labels = true;                 ///< landmark ids and robot names
+  bool ellipses = true;               ///< draw the covariance ellipses (they are checked either way)
+  double robot_scale = 1.0;           ///< robot symbol size, > 0 (1: a 9 px disc and a 34 px arrow)
+  bool labels = true;                 ///< landmark ids and the names of ungrouped robots
   bool legend = true;
+  /// Beside the map, one cell per mapped unknown landmark with a true position: its error
+  /// (estimate - truth) magnified by a factor the panel states, with a centimetre scale.
+  bool error_panel = true;
   bool scale_bar = true;
   bool grid = true;                   ///< light grid lines and axis ticks [m]
 };
@@ -112,9 +127,11 @@ inline constexpr double kAxisRoom = 46.0;       ///< left of the plot, for the y
 inline constexpr double kBottomRoom = 70.0;     ///< below the plot: x tick labels and the scale bar [px]
 inline constexpr double kLegendGap = 22.0;
 
-/// @brief The layout of a plot of @p content (grown by the margin) beside a legend of the given size.
+/// @brief The layout of a plot of @p content (grown by the margin) beside a legend of the given
+/// size, at least as wide as a title of @p title_characters characters (16 px bold).
 inline PlotLayout layoutPlot(const MapBounds& content, double margin_m, double pixels_per_metre, double plot_size_px,
-                             bool has_title, double legend_width, double legend_height) {
+                             bool has_title, double legend_width, double legend_height,
+                             std::size_t title_characters = 0) {
   COMAP_ASSERT(finite(margin_m) && finite(pixels_per_metre) && pixels_per_metre >= 0.0);
   COMAP_ASSERT(finite(plot_size_px) && plot_size_px > 0.0);
   const MapBounds flat = withMargin(content, 0.0);
@@ -130,6 +147,7 @@ inline PlotLayout layoutPlot(const MapBounds& content, double margin_m, double p
   layout.legend_x = layout.frame.left + layout.frame.width() + kLegendGap;
   layout.legend_y = layout.frame.top;
   layout.width = layout.legend_x + (legend_width > 0.0 ? legend_width + 12.0 : 0.0);
+  layout.width = std::max(layout.width, layout.frame.left + 10.0 * double(title_characters) + 12.0);
   layout.height = layout.frame.top + std::max(layout.frame.height() + kBottomRoom, legend_height + 12.0);
   return layout;
 }
@@ -214,12 +232,14 @@ void drawArea(SvgDocument& svg, const SvgFrame& frame, const Polygon2<Scalar>& a
   svg.polygon(points, style, "area");
 }
 
+inline const char* const kWallColour = "#3c3c3c";
+
 template <typename Scalar>
 void drawWalls(SvgDocument& svg, const SvgFrame& frame, const std::vector<Segment2<Scalar>>& walls, LabelPlacer& labels) {
   if (walls.empty()) return;
   svg.beginGroup("walls", "stroke-linecap=\"square\"");
   SvgStyle style;
-  style.stroke = "#3c3c3c";
+  style.stroke = kWallColour;
   style.stroke_width = 4.0;
   for (const auto& wall : walls) {
     const double u1 = frame.u(double(wall.a.x())), v1 = frame.v(double(wall.a.y()));
@@ -241,7 +261,7 @@ inline const char* const kUnknownColour = "#7b3fa0";
 inline const char* const kConflictColour = "#d62728";
 inline const char* const kTruthColour = "#6b6b6b";
 
-/// Robot colours, in the order robots were added (blue, orange, green, teal, brown, pink, olive, grey).
+/// Robot colours, by robot or group index (blue, orange, green, teal, brown, pink, olive, grey).
 inline const char* robotColour(std::size_t index) {
   static const char* const palette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#17becf",
                                         "#8c564b", "#e377c2", "#bcbd22", "#7f7f7f"};
@@ -249,98 +269,311 @@ inline const char* robotColour(std::size_t index) {
 }
 
 // Symbols: the map's elements carry a class naming what they are; legend samples "legend-symbol".
-inline void knownSymbol(SvgDocument& svg, double u, double v, bool legend = false) {
+inline void knownSymbol(SvgDocument& svg, double u, double v, const std::string& css_class = "known-landmark") {
   SvgStyle style;
   style.fill = kKnownColour;
   style.stroke = "#ffffff";
   style.stroke_width = 1.5;
-  svg.circle(u, v, kKnownRadius, style, legend ? "legend-symbol" : "known-landmark");
+  svg.circle(u, v, kKnownRadius, style, css_class);
 }
 
-inline void unknownSymbol(SvgDocument& svg, double u, double v, bool conflict, bool legend = false) {
+/// A diamond of half-diagonal @p half [px], purple (red when @p conflict).
+inline void unknownSymbol(SvgDocument& svg, double u, double v, bool conflict, const std::string& css_class,
+                          double half = kUnknownHalf) {
   SvgStyle style;
   style.fill = conflict ? kConflictColour : kUnknownColour;
   style.stroke = "#ffffff";
   style.stroke_width = 1.2;
-  const double h = kUnknownHalf;
-  svg.polygon({{u, v - h}, {u + h, v}, {u, v + h}, {u - h, v}}, style,
-              legend ? "legend-symbol" : conflict ? "unknown-landmark conflict" : "unknown-landmark");
+  svg.polygon({{u, v - half}, {u + half, v}, {u, v + half}, {u - half, v}}, style, css_class);
 }
 
-inline void truthSymbol(SvgDocument& svg, double u, double v, bool legend = false) {
+inline void truthSymbol(SvgDocument& svg, double u, double v, const std::string& css_class = "true-landmark") {
   SvgStyle style;
   style.stroke = kTruthColour;
   style.stroke_width = 1.5;
-  svg.rect(u - kTruthHalf, v - kTruthHalf, 2.0 * kTruthHalf, 2.0 * kTruthHalf, style,
-           legend ? "legend-symbol" : "true-landmark");
+  svg.rect(u - kTruthHalf, v - kTruthHalf, 2.0 * kTruthHalf, 2.0 * kTruthHalf, style, css_class);
 }
 
-/// A robot body and its heading arrow (a line, class "robot-heading", from the centre, then a head).
-/// @p size scales the body and arrow (1: the map's symbol; smaller in the legend, where labels is null).
-inline void robotSymbol(SvgDocument& svg, double u, double v, double heading, const std::string& colour, bool truth,
-                        LabelPlacer* labels, double size = 1.0) {
+/// The dashed grey line from a true position to its estimate, @p width px wide.
+inline void errorLine(SvgDocument& svg, double u1, double v1, double u2, double v2, const std::string& css_class,
+                      double width = 1.2) {
+  SvgStyle style;
+  style.stroke = kTruthColour;
+  style.stroke_width = width;
+  style.dash = "3 2";
+  svg.line(u1, v1, u2, v2, style, css_class);
+}
+
+/// How a robot symbol looks: its colour, dashed outline for a true pose, size (1: the map's symbol).
+struct RobotLook {
+  std::string colour;
+  bool truth = false;
+  double size = 1.0;
+  std::string halo;  ///< when set, the symbol is drawn on a solid outline of this colour first
+};
+
+/// A robot body and its heading arrow (a line, class "robot-heading", from the centre, then a head);
+/// @p css_class overrides the classes ("legend-symbol" in the legend, where @p labels is null).
+inline void robotSymbol(SvgDocument& svg, double u, double v, double heading, const RobotLook& look,
+                        LabelPlacer* labels, const std::string& css_class = "") {
   const double du = std::cos(heading), dv = -std::sin(heading);  // picture y grows downwards
-  const double length = size * kArrowLength, radius = size * kRobotRadius, head = size * 9.0;
+  const double length = look.size * kArrowLength, radius = look.size * kRobotRadius, head = look.size * 9.0;
   const double tip_u = u + length * du, tip_v = v + length * dv;
   const double base_u = u + (length - head) * du, base_v = v + (length - head) * dv;
-  SvgStyle body;
-  body.fill = truth ? "none" : colour;
-  body.fill_opacity = truth ? 1.0 : 0.3;
-  body.stroke = colour;
-  body.stroke_width = truth ? 1.5 : 2.5;
-  if (truth) body.dash = "3 2";
-  const bool legend = labels == nullptr && size != 1.0;
+  const double half = look.size * 5.0;
+  const std::vector<std::pair<double, double>> arrowhead_points = {
+      {tip_u, tip_v}, {base_u - half * dv, base_v + half * du}, {base_u + half * dv, base_v - half * du}};
+  const double line_width = (look.truth ? 1.5 : 2.5) * std::min(1.0, std::sqrt(look.size));  // thinner when small
   const auto name = [&](const char* estimated, const char* true_pose) {
-    return legend ? "legend-symbol" : truth ? true_pose : estimated;
+    return !css_class.empty() ? css_class : std::string(look.truth ? true_pose : estimated);
   };
+  if (!look.halo.empty()) {
+    SvgStyle outline;
+    outline.stroke = look.halo;
+    outline.stroke_width = line_width + 2.0;
+    svg.circle(u, v, radius, outline, name("robot-halo", "true-robot-halo"));
+    svg.line(u, v, base_u, base_v, outline, name("robot-halo", "true-robot-halo"));
+    outline.fill = look.halo;
+    outline.stroke_width = 2.0;
+    svg.polygon(arrowhead_points, outline, name("robot-halo", "true-robot-halo"));
+  }
+  SvgStyle body;
+  body.fill = look.truth ? "none" : look.colour;
+  body.fill_opacity = look.truth ? 1.0 : 0.3;
+  body.stroke = look.colour;
+  body.stroke_width = line_width;
+  if (look.truth) body.dash = "3 2";
   svg.circle(u, v, radius, body, name("robot", "true-robot"));
   SvgStyle shaft;
-  shaft.stroke = colour;
-  shaft.stroke_width = truth ? 1.5 : 2.5;
-  if (truth) shaft.dash = "3 2";
+  shaft.stroke = look.colour;
+  shaft.stroke_width = line_width;
+  if (look.truth) shaft.dash = "3 2";
   svg.line(u, v, base_u, base_v, shaft, name("robot-heading", "true-robot-heading"));
   SvgStyle arrowhead;
-  arrowhead.fill = colour;
-  const double half = size * 5.0;
-  svg.polygon({{tip_u, tip_v}, {base_u - half * dv, base_v + half * du}, {base_u + half * dv, base_v - half * du}}, arrowhead,
-              name("robot-arrowhead", "true-robot-arrowhead"));
+  arrowhead.fill = look.colour;
+  svg.polygon(arrowhead_points, arrowhead, name("robot-arrowhead", "true-robot-arrowhead"));
   if (labels != nullptr) {
     labels->addObstacle({u - radius, v - radius, u + radius, v + radius});
     labels->addObstacleLine(u, v, tip_u, tip_v);
   }
 }
 
-inline void ellipseSymbol(SvgDocument& svg, const SvgFrame& frame, double x, double y, const EllipseAxes& axes,
-                          const std::string& colour, bool dashed, bool legend = false) {
+/// A confidence ellipse at picture (u, v); @p scale [px/m] turns its axes into pixels.
+inline void ellipseSymbol(SvgDocument& svg, double u, double v, double scale, const EllipseAxes& axes,
+                          const std::string& colour, bool dashed, const std::string& css_class = "covariance") {
   SvgStyle style;
   style.fill = colour;
   style.fill_opacity = 0.12;
   style.stroke = colour;
   style.stroke_width = 1.2;
   if (dashed) style.dash = "4 3";
-  svg.ellipse(frame.u(x), frame.v(y), axes.major * frame.pixels_per_metre, axes.minor * frame.pixels_per_metre,
-              SvgFrame::rotationDegrees(axes.angle), style, legend ? "legend-symbol" : "covariance");
+  svg.ellipse(u, v, axes.major * scale, axes.minor * scale, SvgFrame::rotationDegrees(axes.angle), style, css_class);
 }
 
-/// One legend row: a symbol drawn by @p draw at (u, v), then the text.
-struct LegendRows {
-  SvgDocument* svg = nullptr;
-  double x = 0.0;
-  double y = 0.0;
-  static constexpr double kRowHeight = 22.0;
+/// A wall's line, centred at (u, v), @p half_length [px] either side (the legend's sample).
+inline void wallSample(SvgDocument& svg, double u, double v, double half_length) {
+  SvgStyle wall;
+  wall.stroke = kWallColour;
+  wall.stroke_width = 4.0;
+  svg.line(u - half_length, v, u + half_length, v, wall, "legend-symbol");
+}
 
-  template <typename Draw> void add(const std::string& text, Draw draw) {
-    draw(x + 14.0, y + 11.0);
-    SvgTextStyle style;
-    style.size = 12.0;
-    svg->text(x + 32.0, y + 15.0, text, style);
-    y += kRowHeight;
+/// A legend: rows of a symbol (drawn by a callback at its centre) and a text, in a framed box.
+class Legend {
+ public:
+  static constexpr double kRowHeight = 22.0;
+  static constexpr double kTextSize = 12.0;
+
+  void add(std::string text, std::function<void(SvgDocument&, double, double)> draw) {
+    rows_.push_back({std::move(text), std::move(draw)});
   }
+  bool empty() const { return rows_.empty(); }
+  /// Box width [px]: room for the longest text (0.62 em a character, DejaVu Sans' average
+  /// advance with a little to spare) and 8 px, at least @p at_least.
+  double width(double at_least = 200.0) const {
+    std::size_t longest = 0;
+    for (const Row& row : rows_) longest = std::max(longest, row.text.size());
+    return std::max(at_least, 38.0 + 0.62 * kTextSize * double(longest) + 8.0);
+  }
+  double height() const { return rows_.empty() ? 0.0 : 12.0 + double(rows_.size()) * kRowHeight; }
+
+  /// The box at (x, y), @p width wide, in a group of class "legend"; symbols centred at x + 20.
+  void draw(SvgDocument& svg, double x, double y, double width) const {
+    svg.beginGroup("legend");
+    SvgStyle box;
+    box.fill = "#ffffff";
+    box.stroke = "#bbbbbb";
+    svg.rect(x, y, width, height(), box, "legend-box");
+    double row_y = y + 6.0;
+    for (const Row& row : rows_) {
+      if (row.draw) row.draw(svg, x + 20.0, row_y + 11.0);
+      SvgTextStyle style;
+      style.size = kTextSize;
+      svg.text(x + 38.0, row_y + 15.0, row.text, style, "legend-text");
+      row_y += kRowHeight;
+    }
+    svg.endGroup();
+  }
+
+ private:
+  struct Row {
+    std::string text;
+    std::function<void(SvgDocument&, double, double)> draw;
+  };
+  std::vector<Row> rows_;
 };
 
 /// The text of a landmark label: the id, and "(conflict)" when the fusion gate failed.
 inline std::string landmarkLabel(LandmarkId id, bool conflict) {
   return std::to_string(id) + (conflict ? " conflict" : "");
+}
+
+/// A length in words at a sensible unit: "2 m", "5 cm", "4 mm" (at most @p decimals decimals).
+inline std::string lengthText(double metres, int decimals = 0) {
+  const double magnitude = std::abs(metres);
+  if (magnitude >= 1.0) return svgNumber(metres, decimals) + " m";
+  if (magnitude >= 0.01 - 1e-12) return svgNumber(metres * 100.0, decimals) + " cm";
+  return svgNumber(metres * 1000.0, decimals) + " mm";
+}
+
+/// The robots' groups: names in order of first appearance, the group of each robot, and counts.
+struct RobotGroups {
+  bool grouped = false;                ///< from MapSvgScene::robot_groups, not one per robot
+  std::vector<std::string> names;
+  std::vector<std::size_t> of_robot;   ///< group index of each of map.robots()
+  std::vector<int> members, localized;
+};
+
+template <typename Scalar>
+RobotGroups robotGroups(const SharedMap<Scalar>& map, const std::vector<std::string>& groups) {
+  COMAP_ASSERT(groups.empty() || groups.size() == map.robots().size());
+  RobotGroups result;
+  result.grouped = !groups.empty();
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < map.robots().size(); ++i) {
+    const std::string& name = result.grouped ? groups[i] : map.robots()[i].name;
+    const auto [at, added] = index.emplace(name, result.names.size());
+    if (added) {
+      result.names.push_back(name);
+      result.members.push_back(0);
+      result.localized.push_back(0);
+    }
+    result.of_robot.push_back(at->second);
+    ++result.members[at->second];
+    if (map.robots()[i].estimate) ++result.localized[at->second];
+  }
+  return result;
+}
+
+/// One mapped unknown landmark against its true position, for the error panel.
+struct LandmarkErrorCell {
+  LandmarkId id = 0;
+  double dx = 0.0, dy = 0.0;  ///< estimate - truth [m], map frame
+  bool conflict = false;
+  bool has_ellipse = false;
+  EllipseAxes axes;
+};
+
+/// @brief The size and scale of the error panel: cells of kCell px in at most 3 columns, the
+/// largest error e_max drawn at most kReach px long: magnification m = the largest one-digit
+/// number (1 to 9) times a power of ten with m e_max s <= kReach (s the map's px/m, m <= 9e6);
+/// a ring and a bar of a nice length (niceStep) of at most 36 px.
+struct ErrorPanel {
+  static constexpr double kCell = 96.0;
+  static constexpr double kHeader = 16.0;   ///< id and error above each cell's drawing
+  static constexpr double kTitle = 24.0;
+  static constexpr double kFooter = 34.0;   ///< the scale bar
+  static constexpr double kReach = 34.0;
+  std::size_t columns = 0, rows = 0;
+  double magnification = 1.0;
+  double pixels_per_metre = 1.0;  ///< in the cells: magnification times the map's
+  double ring_m = 0.0;            ///< radius of the cells' ring and length of the bar [m]
+  double width() const { return double(columns) * kCell; }
+  double height() const { return kTitle + double(rows) * kCell + kFooter; }
+};
+
+inline ErrorPanel planErrorPanel(const std::vector<LandmarkErrorCell>& cells, double map_pixels_per_metre) {
+  ErrorPanel panel;
+  panel.columns = std::min<std::size_t>(cells.size(), 3);
+  panel.rows = (cells.size() + panel.columns - 1) / panel.columns;
+  double largest = 0.0;
+  for (const auto& cell : cells) largest = std::max(largest, std::hypot(cell.dx, cell.dy));
+  const double at_most = largest * map_pixels_per_metre > 1e-9 ? ErrorPanel::kReach / (largest * map_pixels_per_metre) : 1.0;
+  const double limited = std::min(at_most, 1e6);
+  const double power = std::pow(10.0, std::floor(std::log10(limited) + 1e-9));
+  panel.magnification = std::max(1.0, std::floor(limited / power * (1.0 + 1e-9))) * power;
+  panel.pixels_per_metre = panel.magnification * map_pixels_per_metre;
+  panel.ring_m = niceStep(36.0 / panel.pixels_per_metre);
+  return panel;
+}
+
+/// "x20", "x2.5", "x0.5": the magnification in words.
+inline std::string magnificationText(double magnification) { return "x" + svgNumber(magnification, 3); }
+
+/// The error panel at (x, y): a title, one cell per landmark (truth at the centre, the estimate at
+/// truth + m (estimate - truth), a ring of radius ring_m), a bar of ring_m.
+inline void drawErrorPanel(SvgDocument& svg, double x, double y, const ErrorPanel& panel,
+                           const std::vector<LandmarkErrorCell>& cells, bool ellipses) {
+  const double s = panel.pixels_per_metre;
+  const double ring_px = panel.ring_m * s;
+  svg.beginGroup("error-panel");
+  SvgTextStyle title;
+  title.size = 12.0;
+  title.bold = true;
+  svg.text(x, y + 14.0, "Landmark errors, drawn " + magnificationText(panel.magnification), title, "error-panel-title");
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const LandmarkErrorCell& cell = cells[k];
+    const double cx = x + double(k % panel.columns) * ErrorPanel::kCell;
+    const double cy = y + ErrorPanel::kTitle + double(k / panel.columns) * ErrorPanel::kCell;
+    const std::string clip = "error-cell-" + std::to_string(k);
+    svg.addDefinition("<clipPath id=\"" + clip + "\"><rect x=\"" + svgNumber(cx + 2.0) + "\" y=\"" +
+                      svgNumber(cy + ErrorPanel::kHeader) + "\" width=\"" + svgNumber(ErrorPanel::kCell - 4.0) +
+                      "\" height=\"" + svgNumber(ErrorPanel::kCell - ErrorPanel::kHeader - 2.0) + "\"/></clipPath>\n");
+    SvgStyle frame;
+    frame.fill = "#fbfbfb";
+    frame.stroke = "#cccccc";
+    svg.rect(cx + 2.0, cy + 2.0, ErrorPanel::kCell - 4.0, ErrorPanel::kCell - 4.0, frame, "error-cell");
+    const double u = cx + ErrorPanel::kCell / 2.0;
+    const double v = cy + ErrorPanel::kHeader + (ErrorPanel::kCell - ErrorPanel::kHeader) / 2.0;
+    const double eu = u + cell.dx * s, ev = v - cell.dy * s;
+    svg.beginGroup("error-cell-drawing", "clip-path=\"url(#" + clip + ")\"");
+    SvgStyle cross;
+    cross.stroke = "#e2e2e2";
+    svg.line(cx + 2.0, v, cx + ErrorPanel::kCell - 2.0, v, cross);
+    svg.line(u, cy + ErrorPanel::kHeader, u, cy + ErrorPanel::kCell - 2.0, cross);
+    SvgStyle ring;
+    ring.stroke = "#b5b5b5";
+    ring.dash = "2 2";
+    svg.circle(u, v, ring_px, ring, "error-ring");
+    const std::string colour = cell.conflict ? kConflictColour : kUnknownColour;
+    if (ellipses && cell.has_ellipse) ellipseSymbol(svg, eu, ev, s, cell.axes, colour, cell.conflict, "error-covariance");
+    SvgStyle vector;
+    vector.stroke = colour;
+    vector.stroke_width = 2.0;
+    svg.line(u, v, eu, ev, vector, "error-vector");
+    truthSymbol(svg, u, v, "error-truth");
+    unknownSymbol(svg, eu, ev, cell.conflict, "error-estimate", 5.0);
+    svg.endGroup();
+    SvgTextStyle id;
+    id.size = 12.0;
+    id.bold = true;
+    id.fill = colour;
+    svg.text(cx + 7.0, cy + 15.0, landmarkLabel(cell.id, cell.conflict), id, "error-id");
+    SvgTextStyle error;
+    error.size = 11.0;
+    error.anchor = "end";
+    error.fill = "#333333";
+    svg.text(cx + ErrorPanel::kCell - 7.0, cy + 15.0, lengthText(std::hypot(cell.dx, cell.dy), 1), error, "error-size");
+  }
+  const double bar_y = y + ErrorPanel::kTitle + double(panel.rows) * ErrorPanel::kCell + 8.0;
+  SvgStyle bar;
+  bar.fill = "#222222";
+  svg.rect(x + 2.0, bar_y, ring_px, 5.0, bar, "error-scale-bar");
+  SvgTextStyle note;
+  note.size = 11.0;
+  svg.text(x + 2.0, bar_y + 20.0, "bar, dashed rings: " + lengthText(panel.ring_m) + " (errors drawn " +
+           magnificationText(panel.magnification) + ")", note, "error-scale-text");
+  svg.endGroup();
 }
 
 }  // namespace detail
@@ -349,15 +582,20 @@ inline std::string landmarkLabel(LandmarkId id, bool conflict) {
 /// Map frame x right, y up; the picture's y axis points down. Known landmarks: black circles;
 /// unknown estimates: purple diamonds (red when two robots' placements failed the fusion gate);
 /// true positions: grey squares, dashed line to the estimate; robots: filled discs with a heading
-/// arrow, true poses dashed; ellipses hold options.ellipse_probability (5.991 = chi-square 2 dof
-/// at 95 %) of the position covariance: robots' cov_pose top-left 2x2, landmarks' covariance
-/// (zero: no ellipse). Bounds: everything drawn but the ellipses (clipped to the plot), plus margin.
+/// arrow, one colour per robot or per scene.robot_groups group, true poses dashed grey and joined
+/// to their estimate; ellipses hold options.ellipse_probability (5.991 = chi-square 2 dof at 95 %)
+/// of the position covariance: robots' cov_pose top-left 2x2, landmarks' covariance (zero: no
+/// ellipse). Beside the map: the legend and, with options.error_panel and truth, each mapped
+/// landmark's error magnified m times (m = 1, 2, 3 or 5 times a power of ten, the largest error at
+/// most 34 px). Bounds: everything drawn but the ellipses (clipped to the plot), plus margin.
 /// @return the SVG document, or kNonFiniteInput (a NaN or Inf anywhere in the map or scene) or
 /// kInvalidCovariance (a covariance not symmetric positive semi-definite)
 template <typename Scalar>
 Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene<Scalar>& scene = {},
                                  const MapSvgOptions& options = {}) {
+  COMAP_ASSERT(std::isfinite(options.robot_scale) && options.robot_scale > 0.0);
   const double p = options.ellipse_probability;
+  const detail::RobotGroups groups = detail::robotGroups(map, scene.robot_groups);
   struct Ellipse {
     double x, y;
     EllipseAxes axes;
@@ -365,13 +603,20 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
     bool dashed;
   };
   std::vector<Ellipse> ellipses;
+  const auto ellipseOf = [&](const Matrix2<Scalar>& covariance, EllipseAxes& axes) -> Result<bool> {
+    if (!covariance.allFinite()) return Error::kNonFiniteInput;
+    if (covariance.isZero(Scalar(0))) return false;
+    const auto found = confidenceEllipse(covariance, p);
+    if (!found) return found.error();
+    axes = *found;
+    return true;
+  };
   const auto addEllipse = [&](double x, double y, const Matrix2<Scalar>& covariance, const std::string& colour,
                               bool dashed) -> Status {
-    if (!covariance.allFinite()) return Error::kNonFiniteInput;
-    if (covariance.isZero(Scalar(0))) return {};
-    const auto axes = confidenceEllipse(covariance, p);
-    if (!axes) return axes.error();
-    ellipses.push_back({x, y, *axes, colour, dashed});
+    EllipseAxes axes;
+    const Result<bool> has = ellipseOf(covariance, axes);
+    if (!has) return has.error();
+    if (*has) ellipses.push_back({x, y, axes, colour, dashed});
     return {};
   };
 
@@ -387,18 +632,14 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
       return s.error();
     }
   }
-  std::vector<std::string> not_localized;
   for (std::size_t i = 0; i < map.robots().size(); ++i) {
     const auto& robot = map.robots()[i];
-    if (!robot.estimate) {
-      not_localized.push_back(robot.name);
-      continue;
-    }
+    if (!robot.estimate) continue;
     const Pose2<Scalar>& pose = robot.estimate->T_map_robot;
     if (!pose.isFinite()) return Error::kNonFiniteInput;
     content.add(double(pose.x), double(pose.y));
     if (const Status s = addEllipse(double(pose.x), double(pose.y), robot.estimate->cov_pose.template topLeftCorner<2, 2>(),
-                                    detail::robotColour(i), false);
+                                    detail::robotColour(groups.of_robot[i]), false);
         !s) {
       return s.error();
     }
@@ -421,21 +662,121 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
     if (!landmark.p_map.allFinite()) return Error::kNonFiniteInput;
     content.add(double(landmark.p_map.x()), double(landmark.p_map.y()));
   }
+  const auto findEstimate = [&](LandmarkId id) -> const UnknownLandmarkEstimate<Scalar>* {
+    for (const auto& landmark : map.unknownLandmarks()) {
+      if (landmark.id == id) return &landmark;
+    }
+    return nullptr;
+  };
+  const auto findRobot = [&](const std::string& name) -> const RobotEntry<Scalar>* {
+    const std::size_t index = map.robotIndex(name);
+    return index < map.robots().size() && map.robots()[index].estimate ? &map.robots()[index] : nullptr;
+  };
 
+  // The error panel's cells: mapped unknown landmarks with a true position, by id.
+  std::vector<detail::LandmarkErrorCell> error_cells;
+  bool any_error_line = false;
+  for (const auto& truth : scene.true_unknown) {
+    const auto* estimate = findEstimate(truth.id);
+    if (estimate == nullptr) continue;
+    any_error_line = true;
+    detail::LandmarkErrorCell cell;
+    cell.id = truth.id;
+    cell.dx = double(estimate->p_map.x()) - double(truth.p_map.x());
+    cell.dy = double(estimate->p_map.y()) - double(truth.p_map.y());
+    cell.conflict = estimate->conflict;
+    const Result<bool> has = ellipseOf(estimate->covariance, cell.axes);
+    cell.has_ellipse = has && *has;
+    error_cells.push_back(cell);
+  }
+  std::sort(error_cells.begin(), error_cells.end(),
+            [](const detail::LandmarkErrorCell& a, const detail::LandmarkErrorCell& b) { return a.id < b.id; });
+  for (const auto& truth : scene.true_robots) any_error_line = any_error_line || findRobot(truth.name) != nullptr;
+  const bool draw_panel = options.error_panel && !error_cells.empty();
+  const bool draw_ellipses = options.ellipses && !ellipses.empty();
+
+  // The legend's rows, before the layout: its size sets the picture's width.
   bool any_conflict = false;
   for (const auto& landmark : map.unknownLandmarks()) any_conflict = any_conflict || landmark.conflict;
-  int legend_rows = 0;
+  detail::Legend legend;
+  const double legend_robot = 0.55;
   if (options.legend) {
-    legend_rows = 1 + (map.knownLandmarks().empty() ? 0 : 1) + (map.unknownLandmarks().empty() ? 0 : 1) +
-                  (any_conflict ? 1 : 0) + (scene.true_unknown.empty() ? 0 : 1) +
-                  static_cast<int>(map.robots().size() - not_localized.size()) + (scene.true_robots.empty() ? 0 : 1) +
-                  (ellipses.empty() ? 0 : 1) + (scene.walls.empty() ? 0 : 1) + static_cast<int>(not_localized.size());
+    if (!map.knownLandmarks().empty()) {
+      legend.add("known landmark", [](SvgDocument& svg, double u, double v) { detail::knownSymbol(svg, u, v, "legend-symbol"); });
+    }
+    if (!map.unknownLandmarks().empty()) {
+      legend.add("unknown, estimated", [](SvgDocument& svg, double u, double v) {
+        detail::unknownSymbol(svg, u, v, false, "legend-symbol");
+      });
+    }
+    if (any_conflict) {
+      legend.add("unknown, conflicting", [](SvgDocument& svg, double u, double v) {
+        detail::unknownSymbol(svg, u, v, true, "legend-symbol");
+      });
+    }
+    if (!scene.true_unknown.empty()) {
+      legend.add("unknown, true position", [](SvgDocument& svg, double u, double v) {
+        detail::truthSymbol(svg, u, v, "legend-symbol");
+      });
+    }
+    if (any_error_line) {
+      legend.add("truth to estimate", [](SvgDocument& svg, double u, double v) {
+        detail::errorLine(svg, u - 10.0, v + 5.0, u + 10.0, v - 5.0, "legend-symbol");
+      });
+    }
+    for (std::size_t g = 0; g < groups.names.size(); ++g) {
+      if (groups.localized[g] == 0) continue;
+      const std::string text = groups.members[g] == 1 ? groups.names[g] + ", estimated"
+                                                      : groups.names[g] + ": " + std::to_string(groups.localized[g]) +
+                                                            " of " + std::to_string(groups.members[g]) + " localized";
+      legend.add(text, [g, legend_robot](SvgDocument& svg, double u, double v) {
+        detail::robotSymbol(svg, u - 7.0, v, 0.0, {detail::robotColour(g), false, legend_robot, ""}, nullptr,
+                            "legend-symbol");
+      });
+    }
+    if (!scene.true_robots.empty()) {
+      legend.add("robot, true pose", [legend_robot](SvgDocument& svg, double u, double v) {
+        detail::robotSymbol(svg, u - 7.0, v, 0.0, {detail::kTruthColour, true, legend_robot, ""}, nullptr, "legend-symbol");
+      });
+    }
+    if (draw_ellipses) {
+      legend.add(svgNumber(100.0 * p, 1) + " % ellipse", [](SvgDocument& svg, double u, double v) {
+        detail::ellipseSymbol(svg, u, v, 1.0, EllipseAxes{9.0, 5.0, 0.5}, detail::kUnknownColour, false, "legend-symbol");
+      });
+    }
+    if (!scene.walls.empty()) {
+      legend.add("wall", [](SvgDocument& svg, double u, double v) { detail::wallSample(svg, u, v, 9.0); });
+    }
+    for (std::size_t g = 0; g < groups.names.size(); ++g) {
+      if (groups.localized[g] != 0) continue;
+      const std::string text = groups.members[g] == 1 ? groups.names[g] + ": not localized"
+                                                      : groups.names[g] + ": none of " +
+                                                            std::to_string(groups.members[g]) + " localized";
+      legend.add(text, [](SvgDocument& svg, double u, double v) {
+        SvgStyle cross;
+        cross.stroke = detail::kConflictColour;
+        cross.stroke_width = 2.0;
+        svg.line(u - 5.0, v - 5.0, u + 5.0, v + 5.0, cross, "legend-symbol");
+        svg.line(u - 5.0, v + 5.0, u + 5.0, v - 5.0, cross, "legend-symbol");
+      });
+    }
+    legend.add("map frame: x right, y up", nullptr);
   }
-  const double legend_width = options.legend ? 200.0 : 0.0;
-  const double legend_height = options.legend ? 12.0 + legend_rows * detail::LegendRows::kRowHeight : 0.0;
-  const detail::PlotLayout layout = detail::layoutPlot(content, options.margin_m, options.pixels_per_metre,
-                                                       options.plot_size_px, !options.title.empty(), legend_width,
-                                                       legend_height);
+
+  // A first layout gives the map's scale, which sets the error panel's magnification and size.
+  const auto layoutWith = [&](double column_width, double column_height) {
+    return detail::layoutPlot(content, options.margin_m, options.pixels_per_metre, options.plot_size_px,
+                              !options.title.empty(), column_width, column_height, options.title.size());
+  };
+  detail::ErrorPanel panel;
+  double column_width = options.legend ? legend.width() : 0.0;
+  double column_height = legend.height();
+  if (draw_panel) {
+    panel = detail::planErrorPanel(error_cells, layoutWith(column_width, column_height).frame.pixels_per_metre);
+    column_width = std::max(column_width, panel.width());
+    column_height += (legend.empty() ? 0.0 : 16.0) + panel.height();
+  }
+  const detail::PlotLayout layout = layoutWith(column_width, column_height);
   const SvgFrame& frame = layout.frame;
   SvgDocument svg(layout.width, layout.height);
   svg.addDefinition(detail::clipDefinition(frame));
@@ -445,27 +786,22 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
   LabelPlacer labels;
   detail::drawWalls(svg, frame, scene.walls, labels);
 
-  svg.beginGroup("covariances", "clip-path=\"url(#plot-area)\"");
-  for (const auto& e : ellipses) detail::ellipseSymbol(svg, frame, e.x, e.y, e.axes, e.colour, e.dashed);
-  svg.endGroup();
-
-  // Error lines from the true unknown positions to their estimates, then the true squares.
-  const auto findEstimate = [&](LandmarkId id) -> const UnknownLandmarkEstimate<Scalar>* {
-    for (const auto& landmark : map.unknownLandmarks()) {
-      if (landmark.id == id) return &landmark;
+  if (draw_ellipses) {
+    svg.beginGroup("covariances", "clip-path=\"url(#plot-area)\"");
+    for (const auto& e : ellipses) {
+      detail::ellipseSymbol(svg, frame.u(e.x), frame.v(e.y), frame.pixels_per_metre, e.axes, e.colour, e.dashed);
     }
-    return nullptr;
-  };
+    svg.endGroup();
+  }
+
+  // Error lines from the true positions to their estimates, then the true squares and poses.
+  const double robot_size = options.robot_scale;
   svg.beginGroup("truth");
   for (const auto& truth : scene.true_unknown) {
     const double u = frame.u(double(truth.p_map.x())), v = frame.v(double(truth.p_map.y()));
     if (const auto* estimate = findEstimate(truth.id)) {
-      SvgStyle style;
-      style.stroke = detail::kTruthColour;
-      style.stroke_width = 1.2;
-      style.dash = "3 2";
       const double eu = frame.u(double(estimate->p_map.x())), ev = frame.v(double(estimate->p_map.y()));
-      svg.line(u, v, eu, ev, style, "estimate-error");
+      detail::errorLine(svg, u, v, eu, ev, "estimate-error");
       labels.addObstacleLine(u, v, eu, ev);
     }
     detail::truthSymbol(svg, u, v);
@@ -473,8 +809,13 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
   }
   for (const auto& truth : scene.true_robots) {
     const Pose2<Scalar>& pose = truth.T_map_robot;
-    detail::robotSymbol(svg, frame.u(double(pose.x)), frame.v(double(pose.y)), double(pose.heading),
-                        detail::kTruthColour, true, &labels);
+    const double u = frame.u(double(pose.x)), v = frame.v(double(pose.y));
+    detail::robotSymbol(svg, u, v, double(pose.heading), {detail::kTruthColour, true, robot_size, ""}, &labels);
+    if (const auto* robot = findRobot(truth.name)) {
+      const Pose2<Scalar>& estimate = robot->estimate->T_map_robot;
+      detail::errorLine(svg, u, v, frame.u(double(estimate.x)), frame.v(double(estimate.y)), "pose-error",
+                        std::min(1.2, robot_size * 1.5));
+    }
   }
   svg.endGroup();
 
@@ -496,7 +837,7 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
   svg.beginGroup("unknown-landmarks");
   for (const auto& landmark : map.unknownLandmarks()) {
     const double u = frame.u(double(landmark.p_map.x())), v = frame.v(double(landmark.p_map.y()));
-    detail::unknownSymbol(svg, u, v, landmark.conflict);
+    detail::unknownSymbol(svg, u, v, landmark.conflict, landmark.conflict ? "unknown-landmark conflict" : "unknown-landmark");
     const double h = detail::kUnknownHalf;
     labels.addObstacle({u - h, v - h, u + h, v + h});
     pending.push_back({u, v, h, detail::landmarkLabel(landmark.id, landmark.conflict),
@@ -514,8 +855,9 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
     if (!robot.estimate) continue;
     const Pose2<Scalar>& pose = robot.estimate->T_map_robot;
     const double u = frame.u(double(pose.x)), v = frame.v(double(pose.y));
-    detail::robotSymbol(svg, u, v, double(pose.heading), detail::robotColour(i), false, &labels);
-    pending.push_back({u, v, detail::kRobotRadius, robot.name, detail::robotColour(i)});
+    const std::string colour = detail::robotColour(groups.of_robot[i]);
+    detail::robotSymbol(svg, u, v, double(pose.heading), {colour, false, robot_size, ""}, &labels);
+    if (!groups.grouped) pending.push_back({u, v, robot_size * detail::kRobotRadius, robot.name, colour});
   }
   svg.endGroup();
 
@@ -535,59 +877,10 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
   detail::drawPlotBorder(svg, frame);
   if (options.scale_bar) detail::drawScaleBar(svg, frame);
 
-  if (options.legend) {
-    svg.beginGroup("legend");
-    SvgStyle box;
-    box.fill = "#ffffff";
-    box.stroke = "#bbbbbb";
-    svg.rect(layout.legend_x, layout.legend_y, legend_width, legend_height, box);
-    detail::LegendRows rows{&svg, layout.legend_x + 6.0, layout.legend_y + 6.0};
-    const std::string percent = svgNumber(100.0 * p, 1) + " % ellipse";
-    if (!map.knownLandmarks().empty()) rows.add("known landmark", [&](double u, double v) { detail::knownSymbol(svg, u, v, true); });
-    if (!map.unknownLandmarks().empty()) {
-      rows.add("unknown, estimated", [&](double u, double v) { detail::unknownSymbol(svg, u, v, false, true); });
-    }
-    if (any_conflict) {
-      rows.add("unknown, conflicting", [&](double u, double v) { detail::unknownSymbol(svg, u, v, true, true); });
-    }
-    if (!scene.true_unknown.empty()) rows.add("unknown, true", [&](double u, double v) { detail::truthSymbol(svg, u, v, true); });
-    for (std::size_t i = 0; i < map.robots().size(); ++i) {
-      const auto& robot = map.robots()[i];
-      if (!robot.estimate) continue;
-      rows.add(robot.name + ", estimated", [&](double u, double v) {
-        detail::robotSymbol(svg, u - 7.0, v, 0.0, detail::robotColour(i), false, nullptr, 0.55);
-      });
-    }
-    if (!scene.true_robots.empty()) {
-      rows.add("robot, true pose", [&](double u, double v) {
-        detail::robotSymbol(svg, u - 7.0, v, 0.0, detail::kTruthColour, true, nullptr, 0.55);
-      });
-    }
-    if (!ellipses.empty()) {
-      rows.add(percent, [&](double u, double v) {
-        detail::ellipseSymbol(svg, SvgFrame{MapBounds{0, 0, 0, 0, false}, 1.0, u, v}, 0.0, 0.0,
-                              EllipseAxes{9.0, 5.0, 0.5}, detail::kUnknownColour, false, true);
-      });
-    }
-    if (!scene.walls.empty()) {
-      rows.add("wall", [&](double u, double v) {
-        SvgStyle wall;
-        wall.stroke = "#3c3c3c";
-        wall.stroke_width = 4.0;
-        svg.line(u - 9.0, v, u + 9.0, v, wall);
-      });
-    }
-    for (const auto& name : not_localized) {
-      rows.add(name + ": not localized", [&](double u, double v) {
-        SvgStyle cross;
-        cross.stroke = detail::kConflictColour;
-        cross.stroke_width = 2.0;
-        svg.line(u - 5.0, v - 5.0, u + 5.0, v + 5.0, cross);
-        svg.line(u - 5.0, v + 5.0, u + 5.0, v - 5.0, cross);
-      });
-    }
-    rows.add("map frame: x right, y up", [](double, double) {});
-    svg.endGroup();
+  if (!legend.empty()) legend.draw(svg, layout.legend_x, layout.legend_y, column_width);
+  if (draw_panel) {
+    const double panel_y = layout.legend_y + (legend.empty() ? 0.0 : legend.height() + 16.0);
+    detail::drawErrorPanel(svg, layout.legend_x, panel_y, panel, error_cells, options.ellipses);
   }
   return svg.str();
 }
