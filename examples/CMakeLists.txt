@@ -22,8 +22,9 @@ endif()
 find_package(CLI11 CONFIG REQUIRED)
 
 add_executable(comap-demo comap_demo.cpp)
-target_link_libraries(comap-demo PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings)
+target_link_libraries(comap-demo PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 add_test(NAME comap_demo_run COMMAND comap-demo WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+# (comap-demo's command line is tested below, with comap_map_test.)
 
 add_executable(comap-usage usage.cpp)
 target_link_libraries(comap-usage PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings)
@@ -34,24 +35,25 @@ target_link_libraries(comap-map PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings 
 
 # comap_map_test(<name> EXIT <code> ARGS <argument>... [PROGRAM <target, default comap-map>]
 #                [STDOUT <file>] [STDOUT_HAS <text>...]
-#                [STDERR_HAS <text>...] [FILE <name> [FILE_SAME <file>] [FILE_HAS <text>...]]
-#                [NO_FILES <name>...] [STDOUT_EMPTY] [STDERR_EMPTY]): run comap-map on the fixtures in
-# data/tests and check what it did (comap_map_test.cmake, through cmake -P).
+#                [STDERR_HAS <text>...] [STDERR_LACKS <text>...] [FILE <name> [FILE_SAME <file>] [FILE_HAS <text>...]]
+#                [NO_FILES <name or glob>...] [EXISTS <name>...] [SETUP <step>...] [IS_SYMLINK <name>...]
+#                [ROBOT_NEAR <NAME:X:Y:HEADING:MM:MRAD>] [STDOUT_EMPTY] [STDERR_EMPTY]): run comap-map on
+# the fixtures in data/tests and check what it did (comap_map_test.cmake, through cmake -P).
 function(comap_map_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 check "STDOUT_EMPTY;STDERR_EMPTY" "EXIT;STDOUT;FILE;FILE_SAME;PROGRAM"
-                        "ARGS;STDOUT_HAS;STDERR_HAS;FILE_HAS;NO_FILES")
+  cmake_parse_arguments(PARSE_ARGV 1 check "STDOUT_EMPTY;STDERR_EMPTY" "EXIT;STDOUT;FILE;FILE_SAME;PROGRAM;ROBOT_NEAR"
+                        "ARGS;STDOUT_HAS;STDERR_HAS;FILE_HAS;NO_FILES;STDERR_LACKS;EXISTS;SETUP;IS_SYMLINK")
   if(NOT DEFINED check_PROGRAM)
     set(check_PROGRAM comap-map)
   endif()
   set(definitions "-DPROGRAM=$<TARGET_FILE:${check_PROGRAM}>" "-DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data/tests"
                   "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/comap_map_tests/${name}" "-DEXIT=${check_EXIT}")
-  foreach(list ARGS STDOUT_HAS STDERR_HAS FILE_HAS NO_FILES)
+  foreach(list ARGS STDOUT_HAS STDERR_HAS FILE_HAS NO_FILES STDERR_LACKS EXISTS SETUP IS_SYMLINK)
     if(DEFINED check_${list})
       list(JOIN check_${list} "|" joined)
       list(APPEND definitions "-D${list}=${joined}")
     endif()
   endforeach()
-  foreach(single STDOUT FILE FILE_SAME)
+  foreach(single STDOUT FILE FILE_SAME ROBOT_NEAR)
     if(DEFINED check_${single})
       list(APPEND definitions "-D${single}=${check_${single}}")
     endif()
@@ -66,14 +68,19 @@ function(comap_map_test name)
 endfunction()
 
 set(two_robots --known known.csv --robot bluenao=blue.csv --robot orangenao=orange.csv)
-comap_map_test(two_robots_ml EXIT 0 ARGS ${two_robots} --solver ml STDOUT expected_map.csv STDERR_EMPTY)
+comap_map_test(two_robots_ml EXIT 0 ARGS ${two_robots} --solver ml STDOUT expected_map.csv
+               STDERR_HAS "comap-map: solver: ml (maximum likelihood)\ncomap-map: wrote standard output\n")
 comap_map_test(with_std EXIT 0 ARGS ${two_robots} --solver ml --with-std STDOUT expected_map_with_std.csv)
 comap_map_test(joint_with_std EXIT 0 ARGS ${two_robots} --joint --with-std STDOUT_HAS "SigmaX" "Robot,orangenao,1.800,0.400,1.570,")
 set(three_robots ${two_robots} --robot violetnao=violet.csv)
 comap_map_test(joint_localizes_through_mapped_marks EXIT 0 ARGS ${three_robots} --joint
-               STDOUT expected_map_with_violet.csv STDERR_EMPTY)
+               STDOUT expected_map_with_violet.csv
+               STDERR_HAS "comap-map: solver: joint (every robot and unknown landmark in one estimate)\ncomap-map: wrote standard output\n")
 comap_map_test(default_solves_jointly_when_robots_share_a_mark EXIT 0 ARGS ${three_robots}
-               STDOUT expected_map_with_violet.csv)
+               STDOUT expected_map_with_violet.csv
+               STDERR_HAS "comap-map: solver: joint (every robot and unknown landmark in one estimate, chosen by auto)")
+comap_map_test(default_solves_alone_when_robots_share_nothing EXIT 0 ARGS --known known.csv --robot bluenao=blue.csv
+               STDERR_HAS "comap-map: solver: ml (maximum likelihood, chosen by auto)")
 comap_map_test(joint_unreachable_robot EXIT 1
                ARGS --known known.csv --robot bluenao=blue.csv --robot greynao=grey.csv --joint --out map.csv
                FILE map.csv FILE_SAME expected_map_without_grey.csv
@@ -81,9 +88,41 @@ comap_map_test(joint_unreachable_robot EXIT 1
 comap_map_test(alone_a_robot_with_one_known_landmark_is_not_localized EXIT 1 ARGS ${three_robots} --solver ml
                STDERR_HAS "violetnao" STDOUT_HAS "Robot,bluenao")
 comap_map_test(out_file EXIT 0 ARGS ${two_robots} --out map.csv STDOUT_EMPTY
-               FILE map.csv FILE_SAME expected_map.csv NO_FILES map.csv.tmp)
+               FILE map.csv FILE_SAME expected_map.csv NO_FILES "*.tmp*" STDERR_HAS "comap-map: wrote map.csv\n")
 comap_map_test(svg_file EXIT 0 ARGS ${two_robots} --svg map.svg STDOUT expected_map.csv
-               FILE map.svg FILE_HAS "<svg" "bluenao" "orangenao" "</svg>" NO_FILES map.svg.tmp)
+               FILE map.svg FILE_HAS "<svg" "bluenao" "orangenao" "</svg>" NO_FILES "*.tmp*"
+               STDERR_HAS "comap-map: wrote standard output, map.svg\n")
+comap_map_test(out_dash_is_standard_output EXIT 0 ARGS ${two_robots} --out - STDOUT expected_map.csv
+               NO_FILES "-" "*.tmp*" STDERR_HAS "comap-map: wrote standard output\n")
+comap_map_test(out_through_a_symbolic_link EXIT 0 ARGS ${two_robots} --out latest.csv --svg maps/latest.svg
+               SETUP "mkdir:maps" "write:maps/run1.csv:old" "symlink:latest.csv:maps/run1.csv"
+                     "symlink:maps/latest.svg:run1.svg"
+               FILE maps/run1.csv FILE_SAME expected_map.csv IS_SYMLINK latest.csv maps/latest.svg
+               EXISTS maps/run1.svg NO_FILES "*.tmp*" "maps/*.tmp*" STDOUT_EMPTY
+               STDERR_HAS "comap-map: wrote latest.csv, maps/latest.svg\n")
+comap_map_test(output_in_a_missing_folder_writes_nothing EXIT 3
+               ARGS ${two_robots} --out out.csv --svg missing-dir/x.svg
+               NO_FILES out.csv "*.tmp*" STDOUT_EMPTY
+               STDERR_HAS "comap-map: cannot write missing-dir/x.svg (No such file or directory); nothing written\n")
+comap_map_test(svg_and_csv_both_to_standard_output EXIT 2 ARGS ${two_robots} --svg - STDOUT_EMPTY
+               STDERR_HAS "'--svg -' and the map CSV would both go to standard output: give '--out FILE'")
+comap_map_test(known_file_without_landmarks EXIT 2 ARGS --known known_empty.csv --robot bluenao=blue.csv
+               --robot orangenao=orange.csv --out map.csv
+               STDERR_HAS "known_empty.csv:2: no known landmarks in the file\n" STDERR_LACKS "robot" NO_FILES map.csv
+               STDOUT_EMPTY)
+comap_map_test(bearing_in_degrees EXIT 2 ARGS --known known.csv --robot nao=degrees.csv STDOUT_EMPTY
+               STDERR_HAS "degrees.csv:4:6: bearing 25 is outside [-pi, pi]: given in degrees? comap takes radians (25 deg = 0.436332 rad)")
+# Two known marks seen 0.5 m farther apart than the map has them: the fit test refuses the robot
+# and says by how much.
+comap_map_test(stretched_pair_fails_the_fit_test EXIT 1 ARGS --known stretched_known.csv --robot r=stretched.csv
+               STDERR_HAS "comap-map: robot 'r' (stretched.csv) not localized: observations inconsistent"
+                          "landmarks 3 and 7 are 2.50 m apart as seen, 2.00 m in the map (0.50 m more); chi-square 50.0 > 10.8 (1 dof)"
+                          "(it sees 2: 3, 7); left out of the map")
+# The range-bearing sample (data/scout_range_bearing.csv, made for a robot at 1.20, 0.90, 1.40 rad).
+comap_map_test(range_bearing_sample EXIT 0
+               ARGS --known "${CMAKE_CURRENT_SOURCE_DIR}/data/known.csv"
+                    --robot "scout=${CMAKE_CURRENT_SOURCE_DIR}/data/scout_range_bearing.csv"
+               ROBOT_NEAR "scout:1.200:0.900:1.400:5:5" STDOUT_HAS "\nUnknownLandmark,84," "\nUnknownLandmark,107,")
 foreach(solver robust closed pairwise joint auto)
   comap_map_test(${solver}_solver_maps_noise_free_data EXIT 0 ARGS ${two_robots} --solver=${solver} STDOUT expected_map.csv)
 endforeach()
@@ -109,16 +148,32 @@ comap_map_test(bad_solver EXIT 2 ARGS ${two_robots} --solver best
                STDERR_HAS "unknown solver 'best' (expected auto, joint, ml, closed, pairwise or robust)" STDOUT_EMPTY)
 comap_map_test(missing_known EXIT 2 ARGS --robot bluenao=blue.csv STDERR_HAS "missing '--known FILE'" STDOUT_EMPTY)
 comap_map_test(help EXIT 0 ARGS --help STDOUT_HAS "Usage: comap-map --known FILE --robot NAME=FILE"
-               "Exit status:" "sigma_range" STDERR_EMPTY)
+               "Exit status:" "sigma_range" "correlation" STDERR_EMPTY NO_FILES "*.svg" map.csv)
+
+# comap-demo's command line: --help and a bad option write nothing; --out-dir picks the folder.
+comap_map_test(demo_help PROGRAM comap-demo EXIT 0 ARGS --help STDOUT_HAS "Usage: comap-demo" "--out-dir DIR"
+               STDERR_EMPTY NO_FILES "demo.*")
+comap_map_test(demo_bad_option PROGRAM comap-demo EXIT 2 ARGS --bogus STDOUT_EMPTY NO_FILES "demo.*"
+               STDERR_HAS "comap-demo: unknown option '--bogus'" "Try 'comap-demo --help'.")
+comap_map_test(demo_out_dir PROGRAM comap-demo EXIT 0 ARGS --out-dir sub SETUP "mkdir:sub"
+               FILE sub/demo.csv FILE_HAS "Type,ID,X,Y,Orientation\nRobot,bluenao," EXISTS sub/demo.svg
+               NO_FILES "demo.*" "sub/*.tmp*" STDOUT_HAS "comap demo:"
+               STDERR_HAS "comap-demo: solvers: pairwise (the study's), then ml" "comap-demo: wrote sub/demo.csv, sub/demo.svg\n")
+comap_map_test(demo_missing_out_dir PROGRAM comap-demo EXIT 1 ARGS --out-dir no-such-dir NO_FILES "demo.*" "no-such-dir"
+               STDERR_HAS "comap-demo: cannot write no-such-dir/demo.csv (No such file or directory); nothing written")
 
 # The study's four experiments as Monte Carlo runs (README: "Reproducing the study").
 add_executable(comap-experiments comap_experiments.cpp)
 target_link_libraries(comap-experiments PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 add_test(NAME comap_experiments_run COMMAND comap-experiments --trials 20)
-add_test(NAME comap_experiments_csv
-  COMMAND comap-experiments --trials 5 --format csv --scenario "${CMAKE_CURRENT_SOURCE_DIR}/scenarios/study_exp2.csv")
-set_tests_properties(comap_experiments_csv PROPERTIES
-  PASS_REGULAR_EXPRESSION "^scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m\nstudy_exp2,pairwise,5,")
+comap_map_test(experiments_csv PROGRAM comap-experiments EXIT 0
+               ARGS --trials 5 --format csv --scenario "${CMAKE_CURRENT_SOURCE_DIR}/scenarios/study_exp2.csv"
+               STDOUT_HAS "scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m,localized,placed\nstudy_exp2,pairwise,5,"
+               STDERR_HAS "comap-experiments: solvers: pairwise, ml, robust")
+comap_map_test(experiments_help PROGRAM comap-experiments EXIT 0 ARGS --help STDOUT_HAS "usage: comap-experiments"
+               "localized,placed" STDERR_EMPTY)
+comap_map_test(experiments_bad_option PROGRAM comap-experiments EXIT 2 ARGS --bogus STDOUT_EMPTY
+               STDERR_HAS "comap-experiments: unknown option '--bogus'")
 add_test(NAME comap_experiments_bad_scenario COMMAND comap-experiments --scenario no-such-file.csv)
 set_tests_properties(comap_experiments_bad_scenario PROPERTIES WILL_FAIL TRUE)
 
@@ -131,12 +186,29 @@ add_test(NAME comap_plan_run
 set_tests_properties(comap_plan_run PROPERTIES PASS_REGULAR_EXPRESSION "bluenao +at \\(0.75, 0.60, 1.57\\): 0.0[0-9]+ m")
 add_test(NAME comap_plan_no_scenario COMMAND comap-plan --cell 0.1)
 set_tests_properties(comap_plan_no_scenario PROPERTIES WILL_FAIL TRUE)
+comap_map_test(plan_writes_svg PROGRAM comap-plan EXIT 0
+               ARGS "${CMAKE_CURRENT_SOURCE_DIR}/scenarios/study_exp1.csv" --out plan.svg --cell 0.1
+               FILE plan.svg FILE_HAS "class=\"cell\"" "class=\"legend\"" ">robot, heading</text>"
+               ">known landmark</text>" ">unknown landmark</text>" NO_FILES "*.tmp*"
+               STDOUT_HAS "bluenao" STDERR_HAS "comap-plan: wrote plan.svg\n")
+comap_map_test(plan_unwritable_svg PROGRAM comap-plan EXIT 3
+               ARGS "${CMAKE_CURRENT_SOURCE_DIR}/scenarios/study_exp1.csv" --out missing-dir/plan.svg --cell 0.1
+               STDERR_HAS "comap-plan: cannot write missing-dir/plan.svg (No such file or directory); nothing written")
+comap_map_test(plan_help PROGRAM comap-plan EXIT 0 ARGS --help STDOUT_HAS "usage: comap-plan SCENARIO.csv"
+               STDERR_EMPTY NO_FILES "*.svg")
+comap_map_test(plan_bad_option PROGRAM comap-plan EXIT 2 ARGS --bogus STDOUT_EMPTY NO_FILES "*.svg"
+               STDERR_HAS "comap-plan: unknown option '--bogus'" "Try 'comap-plan --help'.")
 
 # The MR.CLAM evaluation. Its run on Dataset 7 needs the shared data and is left out without it.
 add_executable(comap-mrclam comap_mrclam.cpp)
 target_link_libraries(comap-mrclam PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 set(bad_dataset "${CMAKE_CURRENT_SOURCE_DIR}/data/mrclam_malformed")
-comap_map_test(mrclam_help PROGRAM comap-mrclam EXIT 0 ARGS --help STDOUT_HAS "Usage: comap-mrclam" STDERR_EMPTY)
+comap_map_test(mrclam_help PROGRAM comap-mrclam EXIT 0 ARGS --help STDOUT_HAS "Usage: comap-mrclam" "--ellipses"
+               STDERR_EMPTY)
+comap_map_test(mrclam_bad_option PROGRAM comap-mrclam EXIT 2 ARGS --dataset . --bogus STDOUT_EMPTY
+               STDERR_HAS "comap-mrclam: unknown option '--bogus'" "Try 'comap-mrclam --help'.")
+comap_map_test(mrclam_both_to_standard_output PROGRAM comap-mrclam EXIT 2 ARGS --dataset . --svg - --map-csv -
+               STDOUT_EMPTY STDERR_HAS "'--svg -' and '--map-csv -' would both go to standard output")
 comap_map_test(mrclam_no_dataset PROGRAM comap-mrclam EXIT 2 ARGS --split A STDOUT_EMPTY
                STDERR_HAS "--dataset DIR is required")
 comap_map_test(mrclam_bad_split PROGRAM comap-mrclam EXIT 2 ARGS --dataset . --split C STDOUT_EMPTY
@@ -155,7 +227,17 @@ if(EXISTS "${dataset7}/Barcodes.dat")
   comap_map_test(mrclam_dataset7_csv PROGRAM comap-mrclam EXIT 0 ARGS --dataset "${dataset7}" --format csv
                  --svg map.svg --map-csv map.csv FILE map.csv FILE_HAS "UnknownLandmark,7,"
                  STDOUT_HAS "dataset,split,solver,snapshots,localized,pos_median_m,pos_p90_m,heading_median_deg,coverage95,map_mapped,map_unknown,map_mean_m,robot1_map_mean_m\nDataset7,A,robust,1093,"
-                 STDERR_EMPTY)
+                 STDERR_HAS "comap-mrclam: wrote map.svg, map.csv\n")
+  # The map picture: coloured by robot with a legend, landmark ids, truth, the error panel; the
+  # snapshots' ellipses only with --ellipses (the default run is checked on standard output).
+  comap_map_test(mrclam_dataset7_svg_ellipses PROGRAM comap-mrclam EXIT 0 ARGS --dataset "${dataset7}" --svg map.svg
+                 --ellipses FILE map.svg FILE_HAS "class=\"covariance\"" "class=\"legend\"" ">robot1: " ">robot5: "
+                 "class=\"error-panel\"" "class=\"pose-error\"" ">robot, true pose</text>"
+                 STDERR_HAS "comap-mrclam: wrote map.svg\n")
+  add_test(NAME comap_mrclam_dataset7_svg_without_ellipses COMMAND comap-mrclam --dataset "${dataset7}" --svg -)
+  set_tests_properties(comap_mrclam_dataset7_svg_without_ellipses PROPERTIES
+                       PASS_REGULAR_EXPRESSION "class=\"error-panel\""
+                       FAIL_REGULAR_EXPRESSION "class=\"covariance\";% ellipse<;snapshots +2\\+ known;cannot ")
   comap_map_test(mrclam_dataset7_noise_from PROGRAM comap-mrclam EXIT 0
                  ARGS --dataset "${dataset7}" --noise-from "${dataset7}" --split B --solver ml --format csv
                  STDOUT_HAS "\nDataset7,B,ml,1093," STDERR_EMPTY)

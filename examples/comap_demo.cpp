@@ -1,10 +1,13 @@
 // comap-demo: the study's first experiment end to end on simulated Naomark detections.
 // Two NAOs behind a wall sweep their heads three times, localize from the known marks they see,
 // place the unknown marks, and share one map (printed as a table, written to demo.csv and drawn
-// in demo.svg with the true positions).
+// in demo.svg with the true positions, in the current folder or --out-dir).
 // The same detections are solved twice: by the study's pairwise method and by comap's
 // maximum-likelihood solver (the default).
+#include "command_line.hpp"
+
 #include <comap/comap.hpp>
+#include <comap/io/file_output.hpp>
 #include <comap/io/map_csv.hpp>
 #include <comap/io/svg_map.hpp>
 #include <comap/sim/pipeline.hpp>
@@ -13,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -21,6 +25,25 @@ namespace {
 
 constexpr unsigned kSeed = 2017;
 constexpr double kAreaSide = 2.40;
+
+const char* const kHelp = R"(Usage: comap-demo [--out-dir DIR]
+
+Run the study's first experiment (two NAOs, three known and five unknown Naomarks, a
+2.40 m square) on simulated detections, solve it with the study's pairwise method and
+with comap's maximum-likelihood solver, and print both maps next to the truth.
+
+Options:
+  --out-dir DIR   write demo.csv (the maximum-likelihood map, comap-map's CSV) and
+                  demo.svg (its picture, with the true positions) into DIR, which must
+                  exist (default: the current folder)
+  -h, --help      print this help and exit
+Both files are written whole or not at all; standard error says which were written.
+
+Exit status:
+  0  both maps complete and both files written
+  1  a robot or mark missing from a map, or a file could not be written
+  2  bad command line
+)";
 
 struct ErrorSums {
   double all = 0.0, robots = 0.0, headings = 0.0, unknown = 0.0;
@@ -39,7 +62,15 @@ const comap::UnknownLandmarkEstimate<double>* findUnknown(const comap::SharedMap
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) try {
+  tools::CommandLine command_line("comap-demo", kHelp);
+  std::string out_dir;
+  command_line.app().add_option("--out-dir", out_dir);
+  if (const auto stop = command_line.parse(argc, argv)) return *stop;
+  if (command_line.app().count("--out-dir") > 0 && out_dir.empty()) {
+    return command_line.fail("option '--out-dir' needs a non-empty value");
+  }
+
   const auto scenario = comap::sim::studyExperiment1<double>();
   const comap::sim::SweepSimulationOptions<double> options;  // V5 camera, 0.155 m marks, 3 sweeps
   comap::SharedMapOptions<double> study;
@@ -47,7 +78,7 @@ int main() {
   std::mt19937 rng(kSeed);
   const auto study_map = comap::sim::mapScenario(scenario, options, rng, study);
   if (!study_map) {
-    std::fprintf(stderr, "comap-demo: %s\n", comap::toString(study_map.error()));
+    command_line.say(comap::toString(study_map.error()));
     return 1;
   }
   comap::SharedMap<double> ml_map = *study_map;  // same detections, solved again
@@ -55,6 +86,8 @@ int main() {
   ml.solver = comap::PoseSolver::kMaximumLikelihood;
   ml_map.solve(ml);
   const comap::SharedMap<double>* maps[2] = {&*study_map, &ml_map};
+  command_line.say(std::string("solvers: ") + comap::toString(study_map->solverUsed()) + " (the study's), then " +
+                   comap::toString(ml_map.solverUsed()) + " (maximum likelihood: the map written)");
 
   std::printf("comap demo: %s, %.2f m x %.2f m area, origin bottom-left\n", scenario.name.c_str(), kAreaSide,
               kAreaSide);
@@ -137,13 +170,6 @@ int main() {
     std::printf("         in my own frame it is %s\n", comap::describeRelativePosition(*relative).c_str());
   }
 
-  const std::string path = "demo.csv";
-  if (const comap::Status written = comap::io::writeMapCsvFile(ml_map, path); !written) {
-    std::fprintf(stderr, "comap-demo: %s: %s\n", path.c_str(), comap::toString(written.error()));
-    return 1;
-  }
-  std::printf("map (maximum likelihood) written to %s\n", std::filesystem::absolute(path).string().c_str());
-
   comap::io::MapSvgScene<double> scene;
   scene.walls = scenario.walls;
   scene.area = scenario.area;
@@ -151,11 +177,20 @@ int main() {
   for (const auto& mark : scenario.unknown) scene.true_unknown.push_back({mark.id, mark.p_map});
   comap::io::MapSvgOptions svg_options;
   svg_options.title = "comap demo: " + scenario.name + " (maximum likelihood)";
-  const std::string svg_path = "demo.svg";
-  if (const comap::Status drawn = comap::io::writeMapSvgFile(ml_map, svg_path, scene, svg_options); !drawn) {
-    std::fprintf(stderr, "comap-demo: %s: %s\n", svg_path.c_str(), comap::toString(drawn.error()));
+  const auto svg = comap::io::mapSvgString(ml_map, scene, svg_options);
+  if (!svg) {
+    command_line.say(std::string("cannot draw the map: ") + comap::toString(svg.error()) + "; nothing written");
     return 1;
   }
-  std::printf("map picture written to %s\n", std::filesystem::absolute(svg_path).string().c_str());
+  const auto inFolder = [&](const char* name) {
+    return out_dir.empty() ? std::string(name) : (std::filesystem::path(out_dir) / name).string();
+  };
+  const comap::io::OutputReport report = comap::io::writeOutputs(
+      {{inFolder("demo.csv"), comap::io::mapCsvString(ml_map)}, {inFolder("demo.svg"), *svg}});
+  command_line.say(comap::io::describe(report));
+  if (!report.ok()) return 1;
   return complete ? 0 : 1;
+} catch (const std::exception& error) {  // CLI11 or the standard library, never comap
+  std::fprintf(stderr, "%s: internal error: %s\n", "comap-demo", error.what());
+  return tools::kExitBadInput;
 }

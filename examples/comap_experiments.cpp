@@ -35,7 +35,9 @@ constexpr const char* kUsage =
     "  --scenario FILE   a scenario CSV (rows Wall, KnownLandmark, UnknownLandmark, Robot; see\n"
     "                    examples/scenarios); repeatable; default: the study's four experiments\n"
     "  --format csv      one row per scenario and method, header\n"
-    "                    scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m\n"
+    "                    scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m,\n"
+    "                    localized,placed (as in the table: robot poses and unknown marks the\n"
+    "                    solver gave over all trials, out of how many, e.g. 40/40)\n"
     "  --help            this text\n"
     "\n"
     "Simulation: NAO V5 top camera, 0.155 m Naomarks, three head sweeps per robot, half a QVGA\n"
@@ -71,18 +73,6 @@ struct Run {
   int study_experiment = 0;
 };
 
-const char* methodName(comap::PoseSolver solver) {
-  switch (solver) {
-    case comap::PoseSolver::kStudyPairwise: return "pairwise";
-    case comap::PoseSolver::kClosedForm: return "closed";
-    case comap::PoseSolver::kMaximumLikelihood: return "ml";
-    case comap::PoseSolver::kRobust: return "robust";
-    case comap::PoseSolver::kJoint: return "joint";
-    case comap::PoseSolver::kAuto: return "auto";
-  }
-  return "?";
-}
-
 const char* methodLabel(comap::PoseSolver solver) {
   switch (solver) {
     case comap::PoseSolver::kStudyPairwise: return "study pairwise (simulated)";
@@ -94,6 +84,9 @@ const char* methodLabel(comap::PoseSolver solver) {
   }
   return "?";
 }
+
+/// "given/(given + missing)", as the table and the CSV show a count, e.g. "38/40".
+std::string countText(int given, int missing) { return std::to_string(given) + "/" + std::to_string(given + missing); }
 
 bool stderrIsTerminal() {
 #ifdef COMAP_HAS_ISATTY
@@ -127,8 +120,11 @@ int main(int argc, char** argv) try {
   options.trials = arguments.trials;
   options.seed = arguments.seed;
   const bool progress = stderrIsTerminal();
+  std::string solvers;
+  for (const comap::PoseSolver solver : options.solvers) solvers += (solvers.empty() ? "" : ", ") + std::string(comap::toString(solver));
+  command_line.say("solvers: " + solvers + ", each on the same simulated detections of every trial");
   if (arguments.csv) {
-    std::printf("scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m\n");
+    std::printf("scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m,localized,placed\n");
   } else {
     std::printf("comap experiments: %d trials per scenario, seed %u; simulated NAO V5, %.3f m marks, %d sweeps,\n"
                 "%.2f mrad noise on alpha, beta and sizeX. Mean absolute errors; \"localized\" and \"placed\" count\n"
@@ -159,8 +155,10 @@ int main(int argc, char** argv) try {
     if (arguments.csv) {
       for (std::size_t s = 0; s < errors->size(); ++s) {
         const auto& e = (*errors)[s];
-        std::printf("%s,%s,%d,%.6f,%.6f,%.6f,%.6f\n", comap::io::quoteCsvField(name).c_str(), methodName(options.solvers[s]), e.trials, e.all_m,
-                    e.robot_position_m, e.robot_heading_rad, e.unknown_m);
+        std::printf("%s,%s,%d,%.6f,%.6f,%.6f,%.6f,%s,%s\n", comap::io::quoteCsvField(name).c_str(),
+                    comap::toString(options.solvers[s]), e.trials, e.all_m, e.robot_position_m, e.robot_heading_rad,
+                    e.unknown_m, countText(e.robots_localized, e.robots_missing).c_str(),
+                    countText(e.unknown_placed, e.unknown_missing).c_str());
       }
       continue;
     }
@@ -171,13 +169,9 @@ int main(int argc, char** argv) try {
     }
     for (std::size_t s = 0; s < errors->size(); ++s) {
       const auto& e = (*errors)[s];
-      const int robots = e.robots_localized + e.robots_missing;
-      const int marks = e.unknown_placed + e.unknown_missing;
-      char localized[32], placed[32];
-      std::snprintf(localized, sizeof localized, "%d/%d", e.robots_localized, robots);
-      std::snprintf(placed, sizeof placed, "%d/%d", e.unknown_placed, marks);
       std::printf("  %-34s %8.3f %10.3f %12.3f %10.3f %10s %10s\n", methodLabel(options.solvers[s]), e.all_m,
-                  e.robot_position_m, e.robot_heading_rad, e.unknown_m, localized, placed);
+                  e.robot_position_m, e.robot_heading_rad, e.unknown_m,
+                  countText(e.robots_localized, e.robots_missing).c_str(), countText(e.unknown_placed, e.unknown_missing).c_str());
     }
   }
   return 0;

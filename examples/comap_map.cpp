@@ -45,7 +45,7 @@ Options:
                         the study's pair averaging; robust  ml on the consensus set,
                         misread ids rejected
   --joint               the same as --solver joint
-  --out FILE            write the map CSV to FILE instead of standard output
+  --out FILE            write the map CSV to FILE ('-' or left out: standard output)
   --svg FILE            also draw the map as SVG (landmarks, robots, 95 % ellipses)
   --with-std            add the columns SigmaX, SigmaY [m] and SigmaOrientation [rad]
   --precision N         digits after the decimal point in the CSV, 0 to 9 (default 3)
@@ -54,32 +54,39 @@ Options that take a value also accept --option=VALUE.
 
 Input files are CSV: a header line naming the columns (any order, any case), one row per
 line, '#' comment lines and blank lines ignored, fields may be quoted. Metres and radians.
-  known landmarks   id,x,y            id an integer > 0, each id once; x, y in the map frame
+  known landmarks   id,x,y            id an integer > 0, each id once; x, y in the map frame;
+                                      at least one landmark
   observations      id,x,y            the landmark in the robot frame (x forward, y left),
                                       the study's per-robot export; optional columns
-                                      sigma_x,sigma_y [m] (default 0.05 m each)
-               or   id,range,bearing  range [m] > 0, bearing [rad] counter-clockwise from x;
-                                      optional columns sigma_range [m] (default 0.05 m),
-                                      sigma_bearing [rad] (default 0.02 rad)
-  A sigma must be > 0. An id appears at most once per observation file (fuse repeated
-  sightings first: a repeat is an error, not averaged).
+                                      sigma_x,sigma_y [m] (default 0.05 m each) and either
+                                      sigma_xy [m^2] (the covariance entry, may be < 0) or
+                                      correlation (rho in (-1, 1): sigma_xy = rho sx sy)
+               or   id,range,bearing  range [m] > 0, bearing [rad] in [-pi, pi] counter-
+                                      clockwise from x (a bearing beyond is refused: given
+                                      in degrees?); optional columns sigma_range [m]
+                                      (default 0.05 m), sigma_bearing [rad] (default 0.02)
+  A sigma must be > 0 and the covariance positive definite. An id appears at most once per
+  observation file (fuse repeated sightings first: a repeat is an error, not averaged).
   Ids in the known-landmark file localize the robot; all other ids are unknown landmarks.
 
 Output: the study's map CSV, header Type,ID,X,Y,Orientation (with --with-std also
 SigmaX,SigmaY,SigmaOrientation), 3 decimals unless --precision: Robot,NAME,x,y,heading
 for each localized robot, KnownLandmark,id,x,y,- and UnknownLandmark,id,x,y,- (by id,
 fused over the robots that saw it).
---out and --svg files are written whole (a temporary file, then renamed) or not at all.
+The outputs are written all or none: a file through a temporary file beside it, renamed
+into place once every output is ready (a symbolic link stays a link, its target is
+replaced); a FIFO, a device and '-' (standard output) are written through.
 
-Messages go to standard error: bad input as FILE:LINE:COLUMN: message; a robot that sees
-fewer than 2 known landmarks (or cannot be localized for another reason) gets one line
-saying why; the rest of the map is still written, without that robot and what only it saw.
+Messages go to standard error: bad input as FILE:LINE:COLUMN: message; the solver that
+ran; a robot that sees fewer than 2 known landmarks (or cannot be localized for another
+reason) gets one line saying why, and the rest of the map is still written, without that
+robot and what only it saw; last, which outputs were written ("wrote map.csv, map.svg").
 
 Exit status:
   0  map written, every robot localized
   1  map written, but at least one robot could not be localized (see standard error)
   2  bad command line or bad input file; nothing written
-  3  an output file could not be written
+  3  an output could not be written (standard error names it and what was written)
 )";
 
 struct RobotArgument {
@@ -167,6 +174,13 @@ std::string joinIds(const std::vector<comap::LandmarkId>& ids) {
   return text;
 }
 
+/// Why a robot's known landmarks fail the fit test, in metres: ": landmarks 3 and 7 are ...".
+std::string inconsistency(const comap::SharedMap<double>& map, const comap::RobotEntry<double>& robot) {
+  const auto fit = comap::testFit(comap::associate(map.knownLandmarks(), robot.observations).known);
+  if (!fit || fit->consistent) return " (a misread id no majority outvotes?)";
+  return ": " + comap::describe(*fit) + "; bearings in degrees, a wrong mark size or a misread id?";
+}
+
 /// One line per robot the map could not localize, and notes on rejected landmarks and conflicts.
 /// @return true when every robot was localized
 bool reportRobots(const comap::SharedMap<double>& map, const std::vector<RobotArgument>& robots) {
@@ -189,6 +203,7 @@ bool reportRobots(const comap::SharedMap<double>& map, const std::vector<RobotAr
       message += " not localized: ";
       message += comap::toString(robot.estimate.error());
       if (joint) message += ", and the joint solve cannot reach it through the others' landmarks";
+      if (robot.estimate.error() == comap::Error::kInconsistentObservations) message += inconsistency(map, robot);
       message.append(" (").append(seen).append("); left out of the map");
       if (others > 0) message.append(" with its ").append(std::to_string(others)).append(" other observation(s)");
       complain(message);
@@ -224,6 +239,9 @@ int main(int argc, char** argv) try {
   tools::CommandLine command_line("comap-map", kHelp);
   Arguments arguments;
   if (const auto stop = parseArguments(argc, argv, command_line, arguments)) return *stop;
+  if (arguments.svg_file == "-" && (arguments.out_file.empty() || arguments.out_file == "-")) {
+    return command_line.fail("'--svg -' and the map CSV would both go to standard output: give '--out FILE'");
+  }
 
   comap::SharedMap<double> map;
   const auto known = comap::io::readKnownLandmarksCsvFile<double>(arguments.known_file);
@@ -252,6 +270,21 @@ int main(int argc, char** argv) try {
   comap::SharedMapOptions<double> options;
   options.solver = arguments.solver;
   map.solve(options);
+  const auto solver_in_words = [](comap::PoseSolver solver) {
+    switch (solver) {
+      case comap::PoseSolver::kStudyPairwise: return "the study's pair averaging";
+      case comap::PoseSolver::kClosedForm: return "closed form";
+      case comap::PoseSolver::kMaximumLikelihood: return "maximum likelihood";
+      case comap::PoseSolver::kRobust: return "maximum likelihood on the consensus, misread ids rejected";
+      case comap::PoseSolver::kJoint: return "every robot and unknown landmark in one estimate";
+      case comap::PoseSolver::kAuto: break;
+    }
+    return "auto";
+  };
+  std::string solver_line = std::string("solver: ") + comap::toString(map.solverUsed()) + " (" +
+                            solver_in_words(map.solverUsed());
+  if (arguments.solver == comap::PoseSolver::kAuto) solver_line += ", chosen by auto";
+  complain(solver_line + ")");
   const bool all_localized = reportRobots(map, arguments.robots);
 
   comap::io::MapCsvOptions csv_options;
@@ -270,21 +303,11 @@ int main(int argc, char** argv) try {
     }
     svg = std::move(*drawn);
   }
-  if (arguments.out_file.empty()) {
-    if (std::fwrite(csv.data(), 1, csv.size(), stdout) != csv.size() || std::fflush(stdout) != 0) {
-      complain("cannot write the map to standard output");
-      return kExitCannotWrite;
-    }
-  } else if (const comap::Status written = comap::io::writeFileWhole(arguments.out_file, csv); !written) {
-    complain(arguments.out_file + ": cannot write the map CSV (nothing written)");
-    return kExitCannotWrite;
-  }
-  if (!arguments.svg_file.empty()) {
-    if (const comap::Status written = comap::io::writeFileWhole(arguments.svg_file, svg); !written) {
-      complain(arguments.svg_file + ": cannot write the map SVG (nothing written)");
-      return kExitCannotWrite;
-    }
-  }
+  std::vector<comap::io::OutputFile> outputs = {{arguments.out_file.empty() ? "-" : arguments.out_file, csv}};
+  if (!arguments.svg_file.empty()) outputs.push_back({arguments.svg_file, std::move(svg)});
+  const comap::io::OutputReport report = comap::io::writeOutputs(outputs);
+  complain(comap::io::describe(report));
+  if (!report.ok()) return kExitCannotWrite;
   return all_localized ? kExitMapComplete : kExitRobotNotLocalized;
 } catch (const std::exception& error) {  // CLI11 or the standard library, never comap
   std::fprintf(stderr, "%s: internal error: %s\n", "comap-map", error.what());

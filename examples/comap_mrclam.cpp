@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -29,7 +30,7 @@ constexpr int kExitCannotWrite = 3;
 
 const char* const kHelp = R"(Usage: comap-mrclam --dataset DIR [--dataset DIR ...] [--split A|B|both]
                     [--solver robust|ml|closed|pairwise|joint|all] [--noise-from DIR]
-                    [--format table|csv] [--svg FILE] [--map-csv FILE]
+                    [--format table|csv] [--svg FILE] [--ellipses] [--map-csv FILE]
        comap-mrclam --calibrate --dataset DIR [--svg FILE]
 
 Localize MR.CLAM robots from partly known landmarks and map the others, scored against the
@@ -48,14 +49,21 @@ Options:
                    --dataset; without it each dataset is calibrated on the split's known
                    landmarks only, so the unknown ones' groundtruth is used for scoring alone
   --format FORMAT  table (default) or csv: one row per dataset, split and solver
-  --svg FILE       the fused map as SVG (one dataset, split and solver); with --calibrate
-                   the range noise plot
+  --svg FILE       the fused map as SVG (one dataset, split and solver): landmarks with
+                   their ids, unknown ones joined to their true position, every localized
+                   snapshot's pose coloured by robot and joined to its true pose, a legend,
+                   and a panel of the landmark errors magnified; with --calibrate the range
+                   noise plot
+  --ellipses       also draw the 95 % ellipses in the --svg map (off by default: hundreds
+                   of snapshot ellipses hide the map)
   --map-csv FILE   the fused map as the study's CSV (one dataset, split and solver)
   --calibrate      print the noise model fitted on --dataset and stop
   -h, --help       print this help and exit
 
-Exit status: 0 done, 2 bad option or dataset (file and line on stderr; nothing written),
-3 an output file could not be written.
+FILE '-' is standard output, which then carries that file alone (no table, no noise model).
+Files are written whole or not at all; stderr names those written. Exit status: 0 done,
+2 bad option or dataset (file and line on stderr; nothing written), 3 an output file could
+not be written.
 )";
 
 void complain(const std::string& text) { std::fprintf(stderr, "comap-mrclam: %s\n", text.c_str()); }
@@ -66,6 +74,7 @@ struct Arguments {
   std::vector<comap::PoseSolver> solvers{comap::PoseSolver::kRobust};
   std::string noise_from, format = "table", svg, map_csv;
   bool calibrate = false;
+  bool ellipses = false;
 };
 
 /// Parse the command line. @return the exit status to stop with (help printed, or a bad command
@@ -82,6 +91,7 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   app.add_option("--noise-from", arguments.noise_from);
   app.add_option("--format", arguments.format);
   app.add_option("--svg", arguments.svg);
+  app.add_flag("--ellipses", arguments.ellipses);
   app.add_option("--map-csv", arguments.map_csv);
   app.add_flag("--calibrate", arguments.calibrate);
   if (const auto stop = command_line.parse(argc, argv)) return stop;
@@ -115,6 +125,9 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   const bool one_run = arguments.datasets.size() == 1 && arguments.splits.size() == 1 && arguments.solvers.size() == 1;
   if ((!arguments.svg.empty() || !arguments.map_csv.empty()) && !one_run && !arguments.calibrate) {
     return command_line.fail("--svg and --map-csv need one dataset, one split and one solver");
+  }
+  if (arguments.svg == "-" && arguments.map_csv == "-") {
+    return command_line.fail("'--svg -' and '--map-csv -' would both go to standard output");
   }
   return std::nullopt;
 }
@@ -177,20 +190,45 @@ void printTable(const std::vector<Row>& rows) {
   }
 }
 
-/// The fused map's picture: known landmarks, the snapshots' poses, the unknown landmarks joined to their survey.
-comap::Result<std::string> mapSvg(const comap::io::MrclamDataset& dataset, const Row& row) {
+/// The fused map's picture: landmarks with their ids, the unknown ones joined to their survey and
+/// their errors magnified beside the map, the localized snapshots coloured by robot and joined to
+/// their groundtruth poses; the snapshots' 95 % ellipses with @p ellipses only.
+comap::Result<std::string> mapSvg(const comap::io::MrclamDataset& dataset, const Row& row, bool ellipses) {
+  const comap::SharedMap<double>& map = row.evaluation.shared_map;
   comap::io::MapSvgScene<double> scene;
   for (const auto& landmark : dataset.landmarks) {
     if (!comap::io::isKnownInSplit(landmark.subject, row.split)) {
       scene.true_unknown.push_back({static_cast<comap::LandmarkId>(landmark.subject), {landmark.x, landmark.y}});
     }
   }
+  // The map holds one robot per snapshot, named robotK@TIME; evaluation.poses the localized ones
+  // in the same order, with their groundtruth.
+  const auto& poses = row.evaluation.poses;
+  std::size_t next = 0;
+  for (const auto& robot : map.robots()) {
+    scene.robot_groups.push_back(robot.name.substr(0, robot.name.find('@')));
+    if (!robot.estimate || next >= poses.size()) continue;
+    const auto& pose = poses[next++];
+    if (pose.estimate.translation() == robot.estimate->T_map_robot.translation()) {
+      scene.true_robots.push_back({robot.name, pose.truth});
+    }
+  }
   comap::io::MapSvgOptions options;
-  options.title = datasetName(dataset.folder) + " " + splitName(row.split) + " " + comap::toString(row.solver) + ", " +
-                  std::to_string(row.evaluation.localized) + " snapshots";
-  options.labels = false;  // hundreds of snapshots: no names
-  options.legend = false;  // its robot list would run to hundreds of rows
-  return comap::io::mapSvgString(row.evaluation.shared_map, scene, options);
+  char error[32];
+  std::snprintf(error, sizeof error, "%.1f cm", 100.0 * row.evaluation.map.mean_error);
+  options.title = "MR.CLAM " + datasetName(dataset.folder) + ", split " + splitName(row.split) + ", " +
+                  comap::toString(row.solver) + ": mean map error " + error;
+  options.ellipses = ellipses;
+  options.robot_scale = 0.4;  // hundreds of snapshots
+  options.plot_size_px = 800.0;
+  return comap::io::mapSvgString(map, scene, options);
+}
+
+/// Write @p outputs all or nothing and say on stderr what was written. @return whether all were
+bool writeAll(const std::vector<comap::io::OutputFile>& outputs) {
+  const comap::io::OutputReport report = comap::io::writeOutputs(outputs);
+  complain(comap::io::describe(report));
+  return report.ok();
 }
 
 }  // namespace
@@ -222,11 +260,14 @@ int main(int argc, char** argv) try {
     if (!arguments.svg.empty()) {
       comap::io::NoisePlotOptions options;
       options.title = "Range noise, " + datasetName(dataset.folder) + " (" + std::to_string(residuals.size()) + " sightings)";
-      if (const auto written = comap::io::writeNoiseFitSvgFile(residuals, *bins, *noise, arguments.svg, options); !written) {
-        complain("cannot write " + arguments.svg + ": " + comap::toString(written.error()));
+      auto svg = comap::io::noiseFitSvgString(residuals, *bins, *noise, options);
+      if (!svg) {
+        complain("cannot draw the noise plot: " + std::string(comap::toString(svg.error())) + "; nothing written");
         return kExitCannotWrite;
       }
+      if (!writeAll({{arguments.svg, std::move(*svg)}})) return kExitCannotWrite;
     }
+    if (arguments.svg == "-") return kExitOk;  // standard output carries the plot alone
     printNoise(datasetName(dataset.folder), *noise);
     std::printf("  %zu sightings; range bins (true range, count, median error, robust sigma):\n", residuals.size());
     for (const auto& bin : *bins) std::printf("    %5.2f m %5d %+.4f m %.4f m\n", bin.range, bin.count, bin.bias, bin.sigma);
@@ -273,20 +314,18 @@ int main(int argc, char** argv) try {
   }
 
   // Files first, built whole: a failure leaves nothing half-written and prints no table.
+  std::vector<comap::io::OutputFile> outputs;
   if (!arguments.svg.empty()) {
-    const auto svg = mapSvg(datasets.front(), rows.front());
-    const auto written = svg ? comap::io::writeFileWhole(arguments.svg, *svg) : comap::Status(svg.error());
-    if (!written) {
-      complain("cannot write " + arguments.svg + ": " + comap::toString(written.error()));
+    auto svg = mapSvg(datasets.front(), rows.front(), arguments.ellipses);
+    if (!svg) {
+      complain("cannot draw the map: " + std::string(comap::toString(svg.error())) + "; nothing written");
       return kExitCannotWrite;
     }
+    outputs.push_back({arguments.svg, std::move(*svg)});
   }
-  if (!arguments.map_csv.empty()) {
-    if (const auto written = comap::io::writeMapCsvFile(rows.front().evaluation.shared_map, arguments.map_csv); !written) {
-      complain("cannot write " + arguments.map_csv + ": " + comap::toString(written.error()));
-      return kExitCannotWrite;
-    }
-  }
+  if (!arguments.map_csv.empty()) outputs.push_back({arguments.map_csv, comap::io::mapCsvString(rows.front().evaluation.shared_map)});
+  if (!outputs.empty() && !writeAll(outputs)) return kExitCannotWrite;
+  if (arguments.svg == "-" || arguments.map_csv == "-") return kExitOk;  // standard output carries that file alone
   if (arguments.format == "csv") {
     printCsv(rows);
   } else {

@@ -4,6 +4,7 @@
 // heat map, and the figure at each of the scenario's robots.
 #include "command_line.hpp"
 
+#include <comap/io/file_output.hpp>
 #include <comap/io/scenario_csv.hpp>
 #include <comap/io/svg_heat_map.hpp>
 #include <comap/sim/planner.hpp>
@@ -15,6 +16,7 @@
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -26,9 +28,11 @@ constexpr const char* kUsage =
     "of a NAO standing at each cell of the scenario's area (the largest loop of its walls) and\n"
     "sweeping its head, localized from the known landmarks it can see. Grey cells: the robot\n"
     "cannot stand there (outside the area, within 0.15 m of a wall) or sees fewer than 2 known\n"
-    "landmarks. Also prints the prediction at each robot of the scenario.\n"
+    "landmarks. Also prints the prediction at each robot of the scenario, and on stderr the file\n"
+    "it wrote.\n"
     "\n"
-    "  --out FILE      the SVG to write (default plan.svg), whole or not at all\n"
+    "  --out FILE      the SVG to write (default plan.svg), whole or not at all; '-' is\n"
+    "                  standard output, and the predictions then go to stderr\n"
     "  --cell M        grid spacing in metres (default 0.05)\n"
     "  --heading RAD   the robots' heading everywhere (default: the first robot's, else pi/2)\n"
     "  --camera v5|v6  NAO top camera: V5 60.97 x 47.64 deg (default) or V6 56.3 x 43.7 deg\n"
@@ -96,15 +100,16 @@ int main(int argc, char** argv) try {
     return 2;
   }
 
-  std::printf("%s: predicted position sigma (Cramer-Rao bound, %d sweeps, %s camera)\n", scenario->name.c_str(),
+  std::FILE* const text = arguments.out == "-" ? stderr : stdout;  // standard output carries the SVG alone
+  std::fprintf(text, "%s: predicted position sigma (Cramer-Rao bound, %d sweeps, %s camera)\n", scenario->name.c_str(),
               options.sensing.num_sweeps, arguments.v6 ? "V6" : "V5");
   for (const auto& robot : scenario->robots) {
     const auto sigma = comap::sim::predictPositionSigma(robot.T_map_robot, scenario->known, scenario->walls, options.sensing);
     if (sigma) {
-      std::printf("  %-12s at (%.2f, %.2f, %.2f): %.4f m\n", robot.name.c_str(), robot.T_map_robot.x, robot.T_map_robot.y,
+      std::fprintf(text, "  %-12s at (%.2f, %.2f, %.2f): %.4f m\n", robot.name.c_str(), robot.T_map_robot.x, robot.T_map_robot.y,
                   robot.T_map_robot.heading, *sigma);
     } else {
-      std::printf("  %-12s at (%.2f, %.2f, %.2f): %s\n", robot.name.c_str(), robot.T_map_robot.x, robot.T_map_robot.y,
+      std::fprintf(text, "  %-12s at (%.2f, %.2f, %.2f): %s\n", robot.name.c_str(), robot.T_map_robot.x, robot.T_map_robot.y,
                   robot.T_map_robot.heading, comap::toString(sigma.error()));
     }
   }
@@ -122,10 +127,10 @@ int main(int argc, char** argv) try {
       standing += scenario->area.empty() || comap::pointInPolygon(centre, scenario->area) ? 1 : 0;
     }
   }
-  std::printf("  grid %d x %d cells of %.3f m at heading %.2f rad: %d of %d cells in the area localizable",
+  std::fprintf(text, "  grid %d x %d cells of %.3f m at heading %.2f rad: %d of %d cells in the area localizable",
               grid->columns, grid->rows, options.cell_size, options.heading, localizable, standing);
-  if (localizable > 0) std::printf(", best %.4f m", best);
-  std::printf("\n");
+  if (localizable > 0) std::fprintf(text, ", best %.4f m", best);
+  std::fprintf(text, "\n");
 
   comap::io::HeatMapOverlay<double> overlay;
   overlay.walls = scenario->walls;
@@ -140,12 +145,14 @@ int main(int argc, char** argv) try {
   svg.value_label = "position sigma [m]";
   svg.missing_label = "no prediction";
   svg.value_decimals = 3;
-  if (const comap::Status written = comap::io::writeHeatMapSvgFile(*grid, arguments.out, overlay, svg); !written) {
-    std::fprintf(stderr, "comap-plan: %s: %s\n", arguments.out.c_str(), comap::toString(written.error()));
+  auto drawn = comap::io::heatMapSvgString(*grid, overlay, svg);
+  if (!drawn) {
+    command_line.say("cannot draw the heat map: " + std::string(comap::toString(drawn.error())) + "; nothing written");
     return 3;
   }
-  std::printf("heat map written to %s\n", arguments.out.c_str());
-  return 0;
+  const comap::io::OutputReport report = comap::io::writeOutputs({{arguments.out, std::move(*drawn)}});
+  command_line.say(comap::io::describe(report));  // "wrote plan.svg", or what failed and why
+  return report.ok() ? 0 : 3;
 } catch (const std::exception& error) {  // CLI11 or the standard library, never comap
   std::fprintf(stderr, "%s: internal error: %s\n", "comap-plan", error.what());
   return tools::kExitBadInput;
