@@ -94,6 +94,23 @@ TEST_CASE("three or more landmarks: the one that misses most is named, in metres
   CHECK(comap::describe(*fit).find("landmark 3 is seen 0.50 m from where the others place it") == 0);
 }
 
+TEST_CASE("above 50 observations the worst is named from the fit to all, without n refits") {
+  const comap::Pose2<double> pose = test::pose<double>(-3.0, 1.0, -2.0);
+  std::vector<comap::Correspondence<double>> seen;
+  for (int k = 0; k < 60; ++k) {
+    const double angle = 0.1047 * k;
+    seen.push_back(seenFrom(pose, k + 1, test::point<double>((1.0 + 0.05 * k) * std::cos(angle), (1.0 + 0.05 * k) * std::sin(angle)),
+                            test::point<double>(0, 0), 0.02));
+  }
+  seen[41].p_robot += test::point<double>(0.0, 0.5);
+  const auto fit = comap::testFit(seen);
+  REQUIRE(fit);
+  CHECK_FALSE(fit->consistent);
+  CHECK(fit->first == 42);
+  CHECK(fit->worst_miss > 0.45);  // the others absorb a little of it
+  CHECK(fit->worst_miss < 0.5);
+}
+
 TEST_CASE_TEMPLATE("the shared map refuses a 2-landmark robot whose marks are 0.5 m farther apart than in the map",
                    Scalar, float, double) {
   comap::SharedMap<Scalar> map;

@@ -74,11 +74,14 @@ template <typename Scalar> struct FitTest {
   Scalar seen_distance = Scalar(0), map_distance = Scalar(0);
   LandmarkId first = 0, second = 0;  ///< the two landmarks' ids (two landmarks), or the worst one (first)
   /// Three or more: how far the worst observation lies from where the pose fitted to all the others
-  /// puts it [m] (leave-one-out), the largest over the observations.
+  /// puts it [m] (leave-one-out; above 50 observations, from the pose fitted to all).
   Scalar worst_miss = Scalar(0);
 };
 
 namespace detail {
+
+/// Up to this many observations, testFit() names the worst by leave-one-out refits.
+inline constexpr std::size_t kMaxLeaveOneOut = 50;
 
 /// The ML cost of @p correspondences, refined from @p start (or from the closed form).
 template <typename Scalar>
@@ -118,6 +121,16 @@ Result<FitTest<Scalar>> testFit(const std::vector<Correspondence<Scalar>>& corre
     test.second = correspondences[1].id;
     test.seen_distance = (correspondences[0].p_robot - correspondences[1].p_robot).norm();
     test.map_distance = (correspondences[0].p_map - correspondences[1].p_map).norm();
+    return test;
+  }
+  if (n > detail::kMaxLeaveOneOut) {  // n refits of n would cost O(n^2): the largest residual of the fit instead
+    for (const auto& c : correspondences) {
+      const Scalar miss = (fit->T_map_robot.inverse() * c.p_map - c.p_robot).norm();
+      if (miss > test.worst_miss) {
+        test.worst_miss = miss;
+        test.first = c.id;
+      }
+    }
     return test;
   }
   for (std::size_t left_out = 0; left_out < n; ++left_out) {
