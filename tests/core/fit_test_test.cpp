@@ -80,6 +80,7 @@ TEST_CASE_TEMPLATE("two landmarks: their distance apart, seen against the map", 
 TEST_CASE("three or more landmarks: the one that misses most is named, in metres") {
   const comap::Pose2<double> pose = test::pose<double>(1.0, 2.0, 0.5);
   std::vector<comap::Correspondence<double>> seen;
+  seen.reserve(4);
   const double corners[4][2] = {{0, 0}, {3, 0}, {3, 3}, {0, 3}};
   for (int k = 0; k < 4; ++k) {
     seen.push_back(seenFrom(pose, k + 1, test::point<double>(corners[k][0], corners[k][1]), test::point<double>(0, 0), 0.02));
@@ -97,6 +98,7 @@ TEST_CASE("three or more landmarks: the one that misses most is named, in metres
 TEST_CASE("above 50 observations the worst is named from the fit to all, without n refits") {
   const comap::Pose2<double> pose = test::pose<double>(-3.0, 1.0, -2.0);
   std::vector<comap::Correspondence<double>> seen;
+  seen.reserve(60);
   for (int k = 0; k < 60; ++k) {
     const double angle = 0.1047 * k;
     seen.push_back(seenFrom(pose, k + 1, test::point<double>((1.0 + 0.05 * k) * std::cos(angle), (1.0 + 0.05 * k) * std::sin(angle)),

@@ -236,7 +236,7 @@ TEST_CASE_TEMPLATE("the cells tile the grid without gaps at any scale", Scalar, 
     REQUIRE(svg);
     const auto cells = test::ofClass(test::svgElements(*svg), "cell");
     REQUIRE(cells.size() == 35);
-    const auto at = [&](int column, int row) { return cells[std::size_t(row * grid.columns + column)]; };
+    const auto at = [&](int column, int row) { return cells[std::size_t(row) * std::size_t(grid.columns) + std::size_t(column)]; };
     const auto right = [](const test::SvgElement& cell) { return cell.number("x") + cell.number("width"); };
     const auto bottom = [](const test::SvgElement& cell) { return cell.number("y") + cell.number("height"); };
     const double tolerance = 1e-9;

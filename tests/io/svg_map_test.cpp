@@ -365,8 +365,10 @@ TEST_CASE_TEMPLATE("every landmark's id is written beside it, in its colour", Sc
   const auto known = test::ofClass(elements, "known-landmark");
   std::vector<test::SvgElement> labels;
   for (const auto& element : test::ofClass(elements, "label")) labels.push_back(element);
-  for (const auto& [id, colour] : std::vector<std::pair<std::string, std::string>>{
+  for (const auto& entry : std::vector<std::pair<std::string, std::string>>{
            {"1", "#1b1b1b"}, {"2", "#1b1b1b"}, {"3", "#1b1b1b"}, {"4", "#1b1b1b"}, {"5", "#1b1b1b"}, {"7", "#7b3fa0"}}) {
+    const std::string& id = entry.first;  // not a structured binding: CAPTURE takes it into a lambda
+    const std::string& colour = entry.second;
     CAPTURE(id);
     int found = 0;
     for (const auto& label : labels) {

@@ -161,7 +161,7 @@ template <typename Scalar> std::string describe(const FitTest<Scalar>& test) {
                   "landmarks %lld and %lld are %.2f m apart as seen, %.2f m in the map (%.2f m %s); "
                   "chi-square %.1f > %.1f (%d dof)",
                   static_cast<long long>(test.first), static_cast<long long>(test.second), seen, mapped,
-                  std::abs(seen - mapped), seen > mapped ? "more" : "less", static_cast<double>(test.cost),
+                  std::fabs(seen - mapped), seen > mapped ? "more" : "less", static_cast<double>(test.cost),
                   test.threshold, test.dof);
   } else {
     std::snprintf(text, sizeof(text),

@@ -523,8 +523,9 @@ inline void drawErrorPanel(SvgDocument& svg, double x, double y, const ErrorPane
   svg.text(x, y + 14.0, "Landmark errors, drawn " + magnificationText(panel.magnification), title, "error-panel-title");
   for (std::size_t k = 0; k < cells.size(); ++k) {
     const LandmarkErrorCell& cell = cells[k];
-    const double cx = x + double(k % panel.columns) * ErrorPanel::kCell;
-    const double cy = y + ErrorPanel::kTitle + double(k / panel.columns) * ErrorPanel::kCell;
+    const std::size_t column = k % panel.columns, row = k / panel.columns;  // cells fill the panel row by row
+    const double cx = x + double(column) * ErrorPanel::kCell;
+    const double cy = y + ErrorPanel::kTitle + double(row) * ErrorPanel::kCell;
     const std::string clip = "error-cell-" + std::to_string(k);
     svg.addDefinition("<clipPath id=\"" + clip + "\"><rect x=\"" + svgNumber(cx + 2.0) + "\" y=\"" +
                       svgNumber(cy + ErrorPanel::kHeader) + "\" width=\"" + svgNumber(ErrorPanel::kCell - 4.0) +
