@@ -118,6 +118,16 @@ comap_map_test(stretched_pair_fails_the_fit_test EXIT 1 ARGS --known stretched_k
                STDERR_HAS "comap-map: robot 'r' (stretched.csv) not localized: observations inconsistent"
                           "landmarks 3 and 7 are 2.50 m apart as seen, 2.00 m in the map (0.50 m more); chi-square 50.0 > 10.8 (1 dof)"
                           "(it sees 2: 3, 7); left out of the map")
+# --out to a FIFO: written through to its reader, not replaced (a POSIX shell script: the reader
+# must run beside comap-map).
+find_program(COMAP_SHELL sh)
+find_program(COMAP_MKFIFO mkfifo)
+if(COMAP_SHELL AND COMAP_MKFIFO)
+  add_test(NAME comap_map_out_to_a_fifo
+           COMMAND "${COMAP_SHELL}" "${CMAKE_CURRENT_SOURCE_DIR}/comap_map_fifo_test.sh" "$<TARGET_FILE:comap-map>"
+                   "${CMAKE_CURRENT_SOURCE_DIR}/data/tests" "${CMAKE_CURRENT_BINARY_DIR}/comap_map_tests/out_to_a_fifo")
+  set_tests_properties(comap_map_out_to_a_fifo PROPERTIES TIMEOUT 60)
+endif()
 # The range-bearing sample (data/scout_range_bearing.csv, made for a robot at 1.20, 0.90, 1.40 rad).
 comap_map_test(range_bearing_sample EXIT 0
                ARGS --known "${CMAKE_CURRENT_SOURCE_DIR}/data/known.csv"
