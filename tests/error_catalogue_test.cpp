@@ -6,6 +6,7 @@
 #include <comap/core/known_landmarks.hpp>
 #include <comap/core/ml_pose_solver.hpp>
 #include <comap/core/observation.hpp>
+#include <comap/core/odometry.hpp>
 #include <comap/core/pose_solver.hpp>
 #include <comap/core/result.hpp>
 #include <comap/core/robust_pose_solver.hpp>
@@ -177,6 +178,9 @@ template <typename Scalar> std::map<comap::Error, std::function<test::ErrorOf()>
   };
   t[Error::kInvalidPolygon] = [=] { return test::errorOf(comap::makeArea(comap::Polygon2<Scalar>{corners[0], corners[1]})); };
   t[Error::kBearingOutOfRange] = [=] { return test::errorOf(comap::checkRangeBearing(Scalar(2), Scalar(45))); };
+  t[Error::kTimeOrder] = [] {
+    return test::errorOf(comap::checkVelocityCommands({{1.0, Scalar(0.1), Scalar(0)}, {0.5, Scalar(0.1), Scalar(0)}}));
+  };
   return t;
 }
 

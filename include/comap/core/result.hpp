@@ -37,6 +37,7 @@ enum class Error {
   kInvalidGrid,           ///< a grid with a non-positive cell size or a value count unlike columns x rows
   kInvalidPolygon,        ///< a polygon with fewer than 3 vertices, zero area, repeated vertices or self-intersections
   kBearingOutOfRange,     ///< a bearing outside [-pi, pi] rad: most likely given in degrees
+  kTimeOrder,             ///< timestamps going backwards, or a time interval that is zero or negative
 };
 
 /// @return a short English description of @p error, naming the problem.
@@ -65,6 +66,7 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kInvalidGrid: return "grid cell size must be positive and values must number columns x rows";
     case Error::kInvalidPolygon: return "polygon needs 3 or more distinct vertices, non-zero area and no self-intersection";
     case Error::kBearingOutOfRange: return "bearing outside [-pi, pi] rad (given in degrees? comap takes radians)";
+    case Error::kTimeOrder: return "timestamps out of order, or a time interval that is not positive";
   }
   return "unknown error";
 }
