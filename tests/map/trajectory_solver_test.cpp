@@ -1,0 +1,242 @@
+#include <comap/map/trajectory_solver.hpp>
+
+#include "support/error_checks.hpp"
+#include "support/moving_robot.hpp"
+
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <cstddef>
+#include <map>
+#include <random>
+#include <vector>
+
+namespace {
+
+using comap::LandmarkId;
+using comap::Pose2d;
+using Point = comap::Vector2<double>;
+
+/// A 7 m room: 8 known landmarks (ids below 10) at the corners and mid-walls, 4 unknown ones between.
+std::map<LandmarkId, Point> roomLandmarks() {
+  return {{1, {-3.5, -3.5}}, {2, {3.5, -3.5}}, {3, {3.5, 3.5}}, {4, {-3.5, 3.5}},
+          {5, {0.0, -3.6}}, {6, {3.6, 0.4}}, {7, {-0.3, 3.6}}, {8, {-3.6, 0.0}},
+          {11, {1.8, -3.6}}, {12, {3.6, 2.0}}, {13, {-1.9, 3.6}}, {14, {-3.6, -1.7}}};
+}
+
+comap::TrajectoryProblem<double> problemOf(const std::vector<comap::test::MovingRobotRun>& runs,
+                                           const comap::OdometryNoise<double>& noise) {
+  comap::TrajectoryProblem<double> problem;
+  for (const auto& [id, p] : roomLandmarks()) {
+    if (id < 10) REQUIRE(problem.known.add(id, p));
+  }
+  for (const auto& run : runs) {
+    comap::RobotRun<double> robot;
+    robot.frames = run.frames;
+    auto chain = comap::odometryChainFromCommands(run.commands, run.truth.back().first, noise);
+    REQUIRE(chain);
+    robot.odometry = *chain;
+    problem.robots.push_back(robot);
+  }
+  return problem;
+}
+
+/// The squared Mahalanobis error of an estimate against the truth (position and wrapped heading).
+double nees(const comap::TimedPose<double>& estimate, const Pose2d& truth) {
+  const Eigen::Vector3d e(estimate.T_map_robot.x - truth.x, estimate.T_map_robot.y - truth.y,
+                          comap::wrapAngle(estimate.T_map_robot.heading - truth.heading));
+  return e.dot(estimate.covariance.inverse() * e);
+}
+
+}  // namespace
+
+TEST_SUITE("trajectory solver") {
+TEST_CASE("solveTrajectories: a robot driving a circle among 4 known marks is smoothed at its noise and maps the 4 unknown ones") {
+  std::mt19937 rng(11);
+  comap::test::MovingRobotOptions options;
+  const auto run = comap::test::simulateMovingRobot(roomLandmarks(), rng, options);
+  const auto problem = problemOf({run}, options.noise);
+  const auto solution = comap::solveTrajectories(problem);
+  REQUIRE(solution);
+  CHECK(solution->converged);
+  const auto& robot = solution->robots[0];
+  REQUIRE(robot.status);
+  CHECK(robot.frames_before_fix >= 0);
+  double squared = 0.0, nees_sum = 0.0;
+  int count = 0;
+  for (const auto& keyframe : robot.keyframes) {
+    const Pose2d truth = comap::test::truthAt(run, keyframe.time);
+    squared += std::pow(keyframe.T_map_robot.x - truth.x, 2) + std::pow(keyframe.T_map_robot.y - truth.y, 2);
+    nees_sum += nees(keyframe, truth);
+    ++count;
+  }
+  const double rmse = std::sqrt(squared / count);
+  MESSAGE("keyframes " << count << " rmse " << rmse << " nees " << nees_sum / count << " iterations " << solution->iterations);
+  CHECK(rmse < 0.05);
+  CHECK(solution->landmarks.size() == 4);
+  for (const auto& landmark : solution->landmarks) {
+    const Point truth = roomLandmarks().at(landmark.id);
+    const Point e = landmark.p_map - truth;
+    MESSAGE("landmark " << landmark.id << " error " << e.norm() << " nees " << e.dot(landmark.covariance.inverse() * e));
+    CHECK(e.norm() < 0.1);
+  }
+  // Between keyframes: the pose at the true times of the truth samples.
+  double between = 0.0;
+  int samples = 0;
+  for (const auto& [time, truth] : run.truth) {
+    const auto pose = comap::poseAt(robot, problem.robots[0].odometry, time);
+    if (!pose) continue;
+    between += std::pow(pose->T_map_robot.x - truth.x, 2) + std::pow(pose->T_map_robot.y - truth.y, 2);
+    ++samples;
+  }
+  MESSAGE("samples " << samples << " rmse " << std::sqrt(between / samples));
+  CHECK(samples > 700);
+  CHECK(std::sqrt(between / samples) < 0.05);
+}
+
+TEST_CASE("solveTrajectories: the keyframes' errors match their marginal covariances (NEES over 3 seeded runs)") {
+  // Mean NEES of the keyframe poses (3 dof) and of the 4 unknown landmarks (2 dof) over 3 runs.
+  // Errors along one trajectory are correlated, so the mean over ~240 keyframes is far from 240
+  // independent draws: the band is wide, but a covariance off by 2x in variance fails it.
+  double pose_nees = 0.0, landmark_nees = 0.0;
+  int poses = 0, landmarks = 0;
+  for (const unsigned seed : {21u, 22u, 23u}) {
+    std::mt19937 rng(seed);
+    comap::test::MovingRobotOptions options;
+    const auto run = comap::test::simulateMovingRobot(roomLandmarks(), rng, options);
+    const auto solution = comap::solveTrajectories(problemOf({run}, options.noise));
+    REQUIRE(solution);
+    for (const auto& keyframe : solution->robots[0].keyframes) {
+      pose_nees += nees(keyframe, comap::test::truthAt(run, keyframe.time));
+      ++poses;
+    }
+    for (const auto& landmark : solution->landmarks) {
+      const Point e = landmark.p_map - roomLandmarks().at(landmark.id);
+      landmark_nees += e.dot(landmark.covariance.inverse() * e);
+      ++landmarks;
+    }
+  }
+  MESSAGE("pose NEES " << pose_nees / poses << " landmark NEES " << landmark_nees / landmarks);
+  CHECK(pose_nees / poses > 2.0);
+  CHECK(pose_nees / poses < 4.5);
+  CHECK(landmark_nees / landmarks < 4.0);
+}
+
+TEST_CASE("solveTrajectories: two known marks seen one after the other fix a robot through its odometry") {
+  // Only 4 known corners and a narrow view: no frame holds 2 known landmarks, so the first fix
+  // must come from frames tied by odometry (fix_window).
+  std::mt19937 rng(11);
+  comap::test::MovingRobotOptions options;
+  std::map<LandmarkId, Point> sparse = {{1, {-3.5, -3.5}}, {2, {3.5, -3.5}}, {3, {3.5, 3.5}}, {4, {-3.5, 3.5}}};
+  const auto run = comap::test::simulateMovingRobot(sparse, rng, options);
+  for (const auto& frame : run.frames) CHECK(frame.observations.size() <= 1);
+  comap::TrajectoryProblem<double> problem = problemOf({run}, options.noise);
+  comap::TrajectoryOptions<double> no_window;
+  no_window.fix_window = 0.0;
+  const auto never = comap::solveTrajectories(problem, no_window);
+  REQUIRE(never);
+  CHECK(comap::test::errorOf(never->robots[0].status) == comap::Error::kRobotNotLocalized);
+  CHECK(never->robots[0].frames_before_fix == static_cast<int>(run.frames.size()));
+  const auto solution = comap::solveTrajectories(problem);
+  REQUIRE(solution);
+  const auto& robot = solution->robots[0];
+  REQUIRE(robot.status);
+  CHECK(robot.first_fix_time > run.frames.front().time);
+  CHECK(robot.frames_before_fix + robot.frames_used == static_cast<int>(run.frames.size()));
+  for (const auto& keyframe : robot.keyframes) {
+    const Pose2d truth = comap::test::truthAt(run, keyframe.time);
+    CHECK(std::hypot(keyframe.T_map_robot.x - truth.x, keyframe.T_map_robot.y - truth.y) < 0.35);
+    CHECK(nees(keyframe, truth) < 25.0);
+  }
+  // Before the first fix nothing is guessed.
+  CHECK(comap::test::errorOf(comap::poseAt(robot, problem.robots[0].odometry, run.frames.front().time)) == comap::Error::kRobotNotLocalized);
+}
+
+TEST_CASE("solveTrajectories: a robot without odometry is the snapshot case, each frame on its own") {
+  comap::TrajectoryProblem<double> problem;
+  for (const auto& [id, p] : roomLandmarks()) {
+    if (id < 10) REQUIRE(problem.known.add(id, p));
+  }
+  const std::vector<Pose2d> truths = {{0.5, 0.2, 0.3}, {-1.0, 1.0, 2.5}, {1.5, -1.0, -1.2}};
+  comap::RobotRun<double> robot;
+  for (std::size_t k = 0; k < truths.size(); ++k) {
+    comap::ObservationFrame<double> frame{double(k), {}};
+    for (const auto& [id, p] : roomLandmarks()) {
+      if (id < 10) frame.observations.push_back(comap::Observation<double>::fromPoint(id, truths[k].inverse() * p, 0.02));
+    }
+    robot.frames.push_back(frame);
+  }
+  problem.robots.push_back(robot);
+  const auto solution = comap::solveTrajectories(problem);
+  REQUIRE(solution);
+  const auto& trajectory = solution->robots[0];
+  REQUIRE(trajectory.keyframes.size() == 3);
+  for (std::size_t k = 0; k < 3; ++k) {
+    CHECK(trajectory.linked[k] == 0);
+    CHECK(trajectory.keyframes[k].T_map_robot.x == doctest::Approx(truths[k].x).epsilon(1e-9));
+    CHECK(trajectory.keyframes[k].T_map_robot.heading == doctest::Approx(truths[k].heading).epsilon(1e-9));
+  }
+  CHECK(solution->odometry_factors == 0);
+  // Between two frames there is no odometry: no pose.
+  CHECK(comap::test::errorOf(comap::poseAt(trajectory, problem.robots[0].odometry, 0.5)) == comap::Error::kRobotNotLocalized);
+}
+
+TEST_CASE("solveTrajectories: two robots tied by a sighting at the time it was made") {
+  std::mt19937 rng(31);
+  comap::test::MovingRobotOptions first, second;
+  second.start = {-2.0, 0.0, -1.5707963267948966};
+  const auto run_a = comap::test::simulateMovingRobot(roomLandmarks(), rng, first);
+  const auto run_b = comap::test::simulateMovingRobot(roomLandmarks(), rng, second);
+  auto problem = problemOf({run_a, run_b}, first.noise);
+  // Robot 0 sees robot 1 at t = 10.05 s (a time between robot 1's own frames).
+  const double time = 10.05;
+  const Pose2d a = comap::test::truthAt(run_a, time), b = comap::test::truthAt(run_b, time);
+  problem.sightings.push_back({time, 0, 1, a.inverse() * b.translation(), 0.0004 * Eigen::Matrix2d::Identity()});
+  const auto solution = comap::solveTrajectories(problem);
+  REQUIRE(solution);
+  CHECK(solution->sighting_factors == 1);
+  const auto seen = comap::poseAt(solution->robots[1], problem.robots[1].odometry, time);
+  REQUIRE(seen);
+  CHECK(std::hypot(seen->T_map_robot.x - b.x, seen->T_map_robot.y - b.y) < 0.05);
+}
+
+TEST_CASE_TEMPLATE("solveTrajectories: bad input is a named error", Scalar, float, double) {
+  comap::TrajectoryProblem<Scalar> problem;
+  REQUIRE(problem.known.add(1, {Scalar(0), Scalar(0)}));
+  comap::RobotRun<Scalar> robot;
+  robot.frames.push_back({1.0, {comap::Observation<Scalar>::fromPoint(1, {Scalar(1), Scalar(0)}, Scalar(0.1))}});
+  robot.frames.push_back({0.5, {comap::Observation<Scalar>::fromPoint(1, {Scalar(1), Scalar(0)}, Scalar(0.1))}});
+  problem.robots.push_back(robot);
+  CHECK(comap::test::errorOf(comap::solveTrajectories(problem)) == comap::Error::kTimeOrder);
+  problem.robots[0].frames[1].time = 1.0;  // equal times: one frame, not two
+  CHECK(comap::test::errorOf(comap::solveTrajectories(problem)) == comap::Error::kTimeOrder);
+  problem.robots[0].frames[1].time = std::nan("");
+  CHECK(comap::test::errorOf(comap::solveTrajectories(problem)) == comap::Error::kNonFiniteInput);
+  problem.robots[0].frames.pop_back();
+  problem.sightings.push_back({1.0, 0, 3, {Scalar(1), Scalar(0)}, comap::Matrix2<Scalar>::Identity()});
+  CHECK(comap::test::errorOf(comap::solveTrajectories(problem)) == comap::Error::kUnknownRobot);
+  problem.sightings.back().target = 0;
+  CHECK(comap::test::errorOf(comap::solveTrajectories(problem)) == comap::Error::kInvalidId);
+  problem.sightings.clear();
+  // Odometry out of order never enters a chain.
+  std::vector<comap::Odometry<Scalar>> increments(2);
+  increments[0].t_begin = 0.0;
+  increments[0].t_end = 1.0;
+  increments[1].t_begin = 0.5;
+  increments[1].t_end = 2.0;
+  CHECK(comap::test::errorOf(comap::OdometryChain<Scalar>::make(increments)) == comap::Error::kTimeOrder);
+  increments[1].t_begin = 1.0;
+  increments[1].t_end = 1.0;
+  CHECK(comap::test::errorOf(comap::OdometryChain<Scalar>::make(increments)) == comap::Error::kTimeOrder);
+  // A robot with odometry but no observation: reported not localized, the others solved.
+  comap::RobotRun<Scalar> silent;
+  increments[1].t_end = 2.0;
+  silent.odometry = *comap::OdometryChain<Scalar>::make(increments);
+  problem.robots.push_back(silent);
+  const auto solution = comap::solveTrajectories(problem);
+  REQUIRE(solution);
+  CHECK(comap::test::errorOf(solution->robots[1].status) == comap::Error::kRobotNotLocalized);
+}
+}
