@@ -11,4 +11,6 @@
 
 #include <comap/map/joint_initialization.hpp>
 #include <comap/map/joint_solver.hpp>
+#include <comap/map/ekf_localizer.hpp>
 #include <comap/map/map_solver.hpp>
+#include <comap/map/trajectory_solver.hpp>
