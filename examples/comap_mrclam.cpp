@@ -1,7 +1,8 @@
 // comap-mrclam: comap on the real robots of the UTIAS MR.CLAM dataset. Each still moment of a
 // robot that saw 3+ landmarks is a snapshot; the robot is localized from the landmarks the split
 // calls known, the others are mapped and fused over all snapshots, and everything is scored
-// against the Vicon groundtruth. --calibrate fits the range-bearing noise model instead.
+// against the Vicon groundtruth. --track estimates every robot's whole trajectory instead (batch
+// smoothing with odometry, beside the EKF baseline), --calibrate fits the noise model.
 #include "command_line.hpp"
 
 #include <comap/core/angles.hpp>
@@ -9,8 +10,10 @@
 #include <comap/io/map_csv.hpp>
 #include <comap/io/mrclam.hpp>
 #include <comap/io/mrclam_evaluation.hpp>
+#include <comap/io/mrclam_tracking.hpp>
 #include <comap/io/svg_map.hpp>
 #include <comap/io/svg_noise_plot.hpp>
+#include <comap/io/svg_trajectories.hpp>
 #include <comap/map/map_solver.hpp>
 
 #include <cmath>
@@ -31,6 +34,8 @@ constexpr int kExitCannotWrite = 3;
 const char* const kHelp = R"(Usage: comap-mrclam --dataset DIR [--dataset DIR ...] [--split A|B|both]
                     [--solver robust|ml|closed|pairwise|joint|all] [--noise-from DIR]
                     [--format table|csv] [--svg FILE] [--ellipses] [--map-csv FILE]
+       comap-mrclam --track --dataset DIR [--dataset DIR ...] [--split A|B|both]
+                    [--noise-from DIR] [--format table|csv] [--svg FILE]
        comap-mrclam --calibrate --dataset DIR [--svg FILE]
 
 Localize MR.CLAM robots from partly known landmarks and map the others, scored against the
@@ -57,6 +62,16 @@ Options:
   --ellipses       also draw the 95 % ellipses in the --svg map (off by default: hundreds
                    of snapshot ellipses hide the map)
   --map-csv FILE   the fused map as the study's CSV (one dataset, split and solver)
+  --track          every robot over the whole run, not only its still moments: its odometry
+                   and every camera frame in one batch smoothing (method batch), beside the
+                   per-robot EKF baseline (method ekf, started at comap's first fix of each
+                   robot), both scored on a 10 Hz grid against the groundtruth (no sample across
+                   a groundtruth gap over 0.25 s, none before a robot's first fix: their share
+                   is reported). The noise models (range-bearing, odometry, sighting biases) are
+                   fitted on the split's known landmarks and the groundtruth, or on --noise-from.
+                   A folder without RobotK_Groundtruth.dat is tracked and mapped, its robots
+                   unscored (it needs --noise-from). --svg draws the estimated and true
+                   trajectories over the map
   --calibrate      print the noise model fitted on --dataset and stop
   -h, --help       print this help and exit
 
@@ -75,6 +90,7 @@ struct Arguments {
   std::string noise_from, format = "table", svg, map_csv;
   bool calibrate = false;
   bool ellipses = false;
+  bool track = false;
 };
 
 /// Parse the command line. @return the exit status to stop with (help printed, or a bad command
@@ -94,7 +110,12 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   app.add_flag("--ellipses", arguments.ellipses);
   app.add_option("--map-csv", arguments.map_csv);
   app.add_flag("--calibrate", arguments.calibrate);
+  app.add_flag("--track", arguments.track);
   if (const auto stop = command_line.parse(argc, argv)) return stop;
+  if (arguments.track && (app.count("--solver") > 0 || joint || arguments.calibrate || arguments.ellipses ||
+                          !arguments.map_csv.empty())) {
+    return command_line.fail("--track takes no --solver, --joint, --calibrate, --ellipses or --map-csv");
+  }
   if (app.count("--split") > 0) {
     if (split == "A" || split == "a") {
       arguments.splits = {comap::io::MrclamSplit::kA};
@@ -122,7 +143,7 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
     return command_line.fail("--format must be table or csv, not '" + arguments.format + "'");
   }
   if (arguments.datasets.empty()) return command_line.fail("--dataset DIR is required");
-  const bool one_run = arguments.datasets.size() == 1 && arguments.splits.size() == 1 && arguments.solvers.size() == 1;
+  const bool one_run = arguments.datasets.size() == 1 && arguments.splits.size() == 1 && (arguments.track || arguments.solvers.size() == 1);
   if ((!arguments.svg.empty() || !arguments.map_csv.empty()) && !one_run && !arguments.calibrate) {
     return command_line.fail("--svg and --map-csv need one dataset, one split and one solver");
   }
@@ -224,6 +245,97 @@ comap::Result<std::string> mapSvg(const comap::io::MrclamDataset& dataset, const
   return comap::io::mapSvgString(map, scene, options);
 }
 
+struct TrackRow {
+  std::string dataset;
+  comap::io::MrclamSplit split;
+  comap::io::MrclamTrackScore score;
+};
+
+/// A number, or nothing for a robot left unscored (no groundtruth) or a value that does not exist.
+std::string field(bool scored, double value, const char* format) {
+  if (!scored || !std::isfinite(value)) return "";
+  char text[32];
+  std::snprintf(text, sizeof text, format, value);
+  return text;
+}
+
+void printTrackCsv(const std::vector<TrackRow>& rows) {
+  std::printf("dataset,split,method,robots,samples,localized_fraction,pos_rmse_m,pos_median_m,pos_p90_m,heading_median_deg,"
+              "coverage95,map_mapped,map_unknown,map_mean_m\n");
+  for (const TrackRow& row : rows) {
+    const auto& s = row.score;
+    std::printf("%s,%s,%s,%d,%d,%s,%s,%s,%s,%s,%s,%d,%d,%s\n", row.dataset.c_str(), splitName(row.split), s.method.c_str(),
+                s.robots, s.samples, field(s.scored, s.localized_fraction, "%.4f").c_str(),
+                field(s.scored, s.pos_rmse, "%.4f").c_str(), field(s.scored, s.pos_median, "%.4f").c_str(),
+                field(s.scored, s.pos_p90, "%.4f").c_str(), field(s.scored, s.heading_median_deg, "%.3f").c_str(),
+                field(s.scored, s.coverage95, "%.4f").c_str(), s.map_mapped, s.map_unknown,
+                field(true, s.map_mean, "%.4f").c_str());
+  }
+}
+
+void printTrackTable(const std::vector<TrackRow>& rows) {
+  std::printf("%-10s %-5s %-6s %6s %8s %9s %10s %8s %8s %8s %9s %7s %8s %8s\n", "dataset", "split", "method", "robots",
+              "samples", "localized", "before fix", "pos rmse", "pos med", "pos p90", "head med", "in 95%", "mapped",
+              "map err");
+  for (const TrackRow& row : rows) {
+    const auto& s = row.score;
+    char mapped[32];
+    std::snprintf(mapped, sizeof mapped, "%d / %d", s.map_mapped, s.map_unknown);
+    if (!s.scored) {
+      std::printf("%-10s %-5s %-6s %6d %8s %9s %10s %8s %8s %8s %9s %7s %8s %7.3fm\n", row.dataset.c_str(), splitName(row.split),
+                  s.method.c_str(), s.robots, "unscored", "-", "-", "-", "-", "-", "-", "-", mapped, s.map_mean);
+      continue;
+    }
+    std::printf("%-10s %-5s %-6s %6d %8d %8.1f%% %9.1f%% %7.3fm %7.3fm %7.3fm %6.2fdeg %6.1f%% %8s ", row.dataset.c_str(),
+                splitName(row.split), s.method.c_str(), s.robots, s.samples, 100.0 * s.localized_fraction,
+                100.0 * s.before_fix_fraction, s.pos_rmse, s.pos_median, s.pos_p90, s.heading_median_deg, 100.0 * s.coverage95,
+                mapped);
+    if (std::isfinite(s.map_mean)) {
+      std::printf("%7.3fm\n", s.map_mean);
+    } else {
+      std::printf("%8s\n", "-");
+    }
+  }
+}
+
+/// The tracked run's picture: every robot's estimated trajectory (at the 10 Hz grid) and its
+/// groundtruth over the map of known, mapped and surveyed unknown landmarks.
+comap::Result<std::string> trackSvg(const comap::io::MrclamDataset& dataset, const comap::io::MrclamTracking& tracking,
+                                    comap::io::MrclamSplit split) {
+  comap::io::TrajectorySvgScene scene;
+  for (const auto& landmark : dataset.landmarks) {
+    const comap::Vector2<double> p(landmark.x, landmark.y);
+    auto& list = comap::io::isKnownInSplit(landmark.subject, split) ? scene.known : scene.true_unknown;
+    list.emplace_back(static_cast<comap::LandmarkId>(landmark.subject), p);
+  }
+  for (const auto& landmark : tracking.solution.landmarks) {
+    if (landmark.determined) scene.mapped.emplace_back(landmark.id, landmark.p_map);
+  }
+  const double gap = std::nan("");
+  for (std::size_t r = 0; r < dataset.robots.size(); ++r) {
+    comap::io::TrajectorySvgRobot robot;
+    robot.name = "robot " + std::to_string(dataset.robots[r].subject);
+    const auto& trajectory = tracking.solution.robots[r];
+    const auto& odometry = tracking.problem.problem.robots[r].odometry;
+    const auto& groundtruth = dataset.robots[r].groundtruth;
+    if (trajectory.keyframes.empty()) continue;
+    const double begin = trajectory.keyframes.front().time, end = trajectory.keyframes.back().time;
+    for (double t = std::ceil(begin * 10.0) / 10.0; t <= end; t += 0.1) {
+      const auto pose = comap::poseAt(trajectory, odometry, t);
+      robot.estimated.push_back(pose ? pose->T_map_robot.translation() : comap::Vector2<double>(gap, gap));
+      const auto truth = comap::io::interpolateGroundtruth(groundtruth, t);
+      robot.truth.push_back(truth ? truth->translation() : comap::Vector2<double>(gap, gap));
+    }
+    scene.robots.push_back(std::move(robot));
+  }
+  comap::io::TrajectorySvgOptions options;
+  char error[48];
+  std::snprintf(error, sizeof error, "median %.1f cm", 100.0 * tracking.scores.front().pos_median);
+  options.title = "MR.CLAM " + datasetName(dataset.folder) + ", split " + splitName(split) + ", whole run, batch: " +
+                  (tracking.scores.front().scored ? std::string(error) : std::string("unscored"));
+  return comap::io::trajectorySvgString(scene, options);
+}
+
 /// Write @p outputs all or nothing and say on stderr what was written. @return whether all were
 bool writeAll(const std::vector<comap::io::OutputFile>& outputs) {
   const comap::io::OutputReport report = comap::io::writeOutputs(outputs);
@@ -287,6 +399,51 @@ int main(int argc, char** argv) try {
       return kExitBadInput;
     }
     shared_noise = *noise;
+  }
+
+  if (arguments.track) {
+    std::optional<comap::io::MrclamDataset> calibration;
+    if (!arguments.noise_from.empty()) {
+      auto source = comap::io::readMrclamDataset(arguments.noise_from);
+      if (!source) {
+        complain(comap::io::toString(source.error()));
+        return kExitBadInput;
+      }
+      calibration = std::move(*source);
+    }
+    std::vector<TrackRow> rows;
+    std::optional<comap::io::MrclamTracking> first;
+    for (const auto& dataset : datasets) {
+      for (const auto split : arguments.splits) {
+        const auto options = comap::io::calibratedMrclamTrackOptions(calibration ? *calibration : dataset, split);
+        if (!options) {
+          complain(comap::io::toString(options.error()) + (calibration ? "" : " (a dataset without groundtruth needs --noise-from)"));
+          return kExitBadInput;
+        }
+        auto tracking = comap::io::trackMrclam(dataset, *options);
+        if (!tracking) {
+          complain(comap::io::toString(tracking.error()));
+          return kExitBadInput;
+        }
+        for (const auto& score : tracking->scores) rows.push_back({datasetName(dataset.folder), split, score});
+        if (!first) first = std::move(*tracking);
+      }
+    }
+    if (!arguments.svg.empty()) {
+      auto svg = trackSvg(datasets.front(), *first, arguments.splits.front());
+      if (!svg) {
+        complain("cannot draw the trajectories: " + std::string(comap::toString(svg.error())) + "; nothing written");
+        return kExitCannotWrite;
+      }
+      if (!writeAll({{arguments.svg, std::move(*svg)}})) return kExitCannotWrite;
+      if (arguments.svg == "-") return kExitOk;
+    }
+    if (arguments.format == "csv") {
+      printTrackCsv(rows);
+    } else {
+      printTrackTable(rows);
+    }
+    return kExitOk;
   }
 
   std::vector<Row> rows;

@@ -17,6 +17,10 @@
 #include <comap/core/ml_pose_solver.hpp>
 #include <comap/core/naomark.hpp>
 #include <comap/core/observation.hpp>
+#include <comap/core/observation_frame.hpp>
+#include <comap/core/odometry.hpp>
+#include <comap/core/odometry_chain.hpp>
+#include <comap/core/odometry_noise_fit.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/pose_diagnostics.hpp>
 #include <comap/core/pose_estimate.hpp>
@@ -30,6 +34,7 @@
 #include <comap/core/transform_chain.hpp>
 #include <comap/core/types.hpp>
 #include <comap/core/version.hpp>
+#include <comap/map/ekf_localizer.hpp>
 #include <comap/map/joint_initialization.hpp>
 #include <comap/map/joint_problem.hpp>
 #include <comap/map/joint_solver.hpp>
@@ -38,3 +43,6 @@
 #include <comap/map/relative_position.hpp>
 #include <comap/map/scenario.hpp>
 #include <comap/map/shared_map.hpp>
+#include <comap/map/sparse_inverse.hpp>
+#include <comap/map/trajectory_problem.hpp>
+#include <comap/map/trajectory_solver.hpp>

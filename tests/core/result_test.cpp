@@ -28,6 +28,7 @@ constexpr comap::Error kAllErrors[] = {
     comap::Error::kInvalidGrid,
     comap::Error::kInvalidPolygon,
     comap::Error::kBearingOutOfRange,
+    comap::Error::kTimeOrder,
 };
 
 /// An error type other than comap::Error, as a parser's.

@@ -2,6 +2,8 @@
 
 #include <doctest/doctest.h>
 
+#include "support/error_checks.hpp"
+
 #include <Eigen/Dense>
 
 #include <random>
@@ -32,9 +34,9 @@ TEST_CASE("SparseInverse matches the dense inverse on the factor's pattern: a ch
     if (k % 7 == 3) add_factor({3 * k, 3 * k + 1, 3 * k + 2, 3 * poses + 2, 3 * poses + 3});
   }
   const Eigen::SparseMatrix<double> sparse = dense.sparseView();
-  comap::SparseInverse::Factorization ldlt(sparse);
-  REQUIRE(ldlt.info() == Eigen::Success);
-  const comap::SparseInverse inverse(ldlt);
+  const auto computed = comap::sparseInverseOf(sparse);
+  REQUIRE(computed);
+  const comap::SparseInverse& inverse = *computed;
   const Eigen::MatrixXd truth = dense.inverse();
   double worst = 0.0;
   int compared = 0;
@@ -51,5 +53,12 @@ TEST_CASE("SparseInverse matches the dense inverse on the factor's pattern: a ch
   CHECK(worst < 1e-10);
   const Eigen::Matrix3d block = inverse.block<3>(3 * 5, 3 * 6);
   CHECK((block - truth.block<3, 3>(15, 18)).norm() < 1e-10 * truth.block<3, 3>(15, 18).norm());
+}
+
+TEST_CASE("sparseInverseOf: an information matrix that is not positive definite is kDegenerateGeometry") {
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Identity(4, 4);
+  dense(2, 2) = -1.0;
+  CHECK(comap::test::errorOf(comap::sparseInverseOf(Eigen::SparseMatrix<double>(dense.sparseView()))) ==
+        comap::Error::kDegenerateGeometry);
 }
 }

@@ -13,7 +13,9 @@
 #include <comap/core/crlb.hpp>
 #include <comap/core/fusion.hpp>
 #include <comap/core/ml_pose_solver.hpp>
+#include <comap/core/odometry.hpp>
 #include <comap/core/odometry_chain.hpp>
+#include <comap/core/odometry_noise_fit.hpp>
 #include <comap/core/pose_estimate.hpp>
 #include <comap/core/pose_solver.hpp>
 #include <comap/core/projection.hpp>

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <comap/core/angles.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/result.hpp>
 #include <comap/core/types.hpp>
@@ -332,3 +333,12 @@ using Odometryf = Odometry<float>;
 using Odometryd = Odometry<double>;
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE Result<Odometry<float>> integrateVelocityCommands(const std::vector<VelocityCommand>&, double, double,
+                                                                      const OdometryNoise<float>&, double);
+COMAP_CORE_INSTANCE Result<Odometry<double>> integrateVelocityCommands(const std::vector<VelocityCommand>&, double, double,
+                                                                       const OdometryNoise<double>&, double);
+}  // namespace comap
+#endif

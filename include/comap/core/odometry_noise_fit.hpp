@@ -4,6 +4,7 @@
 #pragma once
 
 #include <comap/core/angles.hpp>
+#include <comap/core/instantiation.hpp>
 #include <comap/core/odometry.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/range_bearing_noise.hpp>
@@ -262,3 +263,16 @@ Result<OdometryNees> odometryNoiseNees(const std::vector<OdometrySample<Scalar>>
 }
 
 }  // namespace comap
+
+#ifdef COMAP_CORE_INSTANCE
+namespace comap {
+COMAP_CORE_INSTANCE Result<OdometryNoise<float>> fitOdometryNoise(const std::vector<OdometrySample<float>>&,
+                                                                  const OdometryNoiseFitOptions&);
+COMAP_CORE_INSTANCE Result<OdometryNoise<double>> fitOdometryNoise(const std::vector<OdometrySample<double>>&,
+                                                                   const OdometryNoiseFitOptions&);
+COMAP_CORE_INSTANCE Result<OdometrySample<float>> odometrySample(const std::vector<VelocityCommand>&, double, double,
+                                                                 const Pose2<float>&);
+COMAP_CORE_INSTANCE Result<OdometrySample<double>> odometrySample(const std::vector<VelocityCommand>&, double, double,
+                                                                  const Pose2<double>&);
+}  // namespace comap
+#endif

@@ -55,6 +55,9 @@ struct MrclamRobot {
   std::vector<MrclamPose> groundtruth;
   std::vector<MrclamMeasurement> measurements;
   std::vector<MrclamOdometry> odometry;
+  /// false when RobotK_Groundtruth.dat is absent (a recording of one's own, or a dataset as often
+  /// distributed): the robot can be tracked and mapped, not scored
+  bool has_groundtruth = true;
 };
 
 /// One MR.CLAM dataset as published: 5 robots (subjects 1 to 5) and 15 landmarks (6 to 20).
@@ -154,7 +157,9 @@ using MrclamFileOpener = std::function<std::unique_ptr<std::istream>(const std::
 
 /// @brief Reads a dataset from the streams @p open gives for Barcodes.dat, Landmark_Groundtruth.dat
 /// and, for k = 1 to 5, RobotK_Groundtruth.dat, RobotK_Measurement.dat and RobotK_Odometry.dat;
-/// errors name each file as @p folder / its name. Assumes only the format: whitespace-separated
+/// errors name each file as @p folder / its name. A RobotK_Groundtruth.dat that @p open cannot
+/// open is absent (MrclamRobot::has_groundtruth false, no groundtruth): the robot is tracked and
+/// mapped but not scored; every other file is required. Assumes only the format: whitespace-separated
 /// numbers and `#` lines. Each robot's records are stably sorted by time.
 /// @return the dataset, or the first ParseError: kIoError (a file missing or unreadable),
 /// kMalformedInput (field count, not a number), kNonFiniteInput,
@@ -201,7 +206,10 @@ inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& fo
     const auto read = [&](const std::string& suffix, std::size_t count, const std::string& what, auto&& parse_row) {
       return detail::readDatFile(open, prefix + suffix, path(prefix + suffix), count, what, parse_row);
     };
-    auto groundtruth = read("Groundtruth.dat", 4, "a groundtruth line (time, x, y, heading)",
+    // The groundtruth alone may be absent (then the robot is unscored); an unreadable one is an error.
+    const std::unique_ptr<std::istream> groundtruth_file = open(prefix + "Groundtruth.dat");
+    robot.has_groundtruth = groundtruth_file && *groundtruth_file;
+    auto groundtruth = !robot.has_groundtruth ? Result<void, ParseError>{} : detail::readDatRows(*groundtruth_file, path(prefix + "Groundtruth.dat"), 4, "a groundtruth line (time, x, y, heading)",
                             [&](const CsvRow& row) -> Result<void, ParseError> {
                               const auto time = parseNumberField<double>(row, 0, "time");
                               if (!time) return time.error();

@@ -5,6 +5,9 @@
 /// not one sparse solve per variable.
 #pragma once
 
+#include <comap/core/instantiation.hpp>
+#include <comap/core/result.hpp>
+
 #include <Eigen/Core>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -12,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 #include <vector>
 
 namespace comap {
@@ -104,4 +108,23 @@ class SparseInverse {
   std::vector<double> diagonal_;
 };
 
+/// @brief SparseInverse of the symmetric positive definite @p information (its lower triangle is
+/// read), by one SimplicialLDLT factorization with AMD ordering.
+/// @return kDegenerateGeometry when the factorization fails or a pivot is not positive (H not
+/// positive definite: LDL^T itself exists for indefinite matrices too)
+template <typename Scalar> Result<SparseInverse> sparseInverseOf(const Eigen::SparseMatrix<Scalar>& information) {
+  static_assert(std::is_same_v<Scalar, double>, "comap: SparseInverse works in double");
+  SparseInverse::Factorization ldlt(information);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) return Error::kDegenerateGeometry;
+  return SparseInverse(ldlt);
+}
+
 }  // namespace comap
+
+#ifdef COMAP_MAP_INSTANCE
+namespace comap {
+// The factorization compiled once, optimized, where the instances are (a Debug caller would
+// otherwise bring its own unoptimized copy of Eigen's factorization, which the linker may pick).
+COMAP_MAP_INSTANCE Result<SparseInverse> sparseInverseOf(const Eigen::SparseMatrix<double>&);
+}  // namespace comap
+#endif

@@ -558,9 +558,7 @@ Result<TrajectorySolution<Scalar>> solveTrajectories(const TrajectoryProblem<Sca
   if (options.marginals && variables > 0) {
     evaluate(x, true);
     hessian.setFromTriplets(triplets.begin(), triplets.end());
-    SparseInverse::Factorization information;
-    information.compute(hessian);
-    if (information.info() == Eigen::Success) inverse = std::make_unique<SparseInverse>(information);
+    if (auto computed = sparseInverseOf(hessian)) inverse = std::make_unique<SparseInverse>(std::move(*computed));
   }
   for (std::size_t r = 0; r < robots; ++r) {
     RobotTrajectory<Scalar>& out = solution.robots[r];

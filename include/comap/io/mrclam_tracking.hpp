@@ -1,0 +1,306 @@
+/// @file
+/// MR.CLAM over the whole run: every robot's trajectory and the split's unknown landmarks by batch
+/// smoothing (solveTrajectories) from the measurements and odometry, beside the per-robot EKF
+/// baseline, both scored on a 10 Hz grid against the Vicon groundtruth.
+#pragma once
+
+#include <comap/core/odometry_chain.hpp>
+#include <comap/io/mrclam.hpp>
+#include <comap/io/mrclam_evaluation.hpp>
+#include <comap/io/mrclam_odometry.hpp>
+#include <comap/map/ekf_localizer.hpp>
+#include <comap/map/trajectory_solver.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace comap::io {
+
+/// A dataset as a trajectory problem: the split's known landmarks (survey covariance), each
+/// robot's camera frames (the measurements of one timestamp; landmark barcodes as observations
+/// through `noise`, robot barcodes as sightings) and its odometry chain from the velocity commands.
+struct MrclamTrajectoryProblem {
+  TrajectoryProblem<double> problem;
+  std::vector<std::vector<VelocityCommand>> commands;  ///< per robot, as logged
+  int unknown_barcodes = 0;     ///< measurements of barcodes that belong to no subject
+  int repeated_sightings = 0;   ///< a subject twice in one frame: the first kept
+};
+
+/// @brief The trajectory problem of @p dataset for @p split (see MrclamTrajectoryProblem).
+/// @return mrclamVelocityCommands()'s errors, and odometryChainFromCommands()'s naming the odometry file
+inline Result<MrclamTrajectoryProblem, ParseError> mrclamTrajectoryProblem(const MrclamDataset& dataset, MrclamSplit split,
+                                                               const RangeBearingNoise<double>& noise,
+                                                               const OdometryNoise<double>& odometry_noise) {
+  MrclamTrajectoryProblem out;
+  RangeBearingNoise<double> widened = noise;
+  widened.bearing_sigma = std::hypot(noise.bearing_sigma, noise.bearing_common_sigma);
+  for (const auto& landmark : dataset.landmarks) {
+    if (!isKnownInSplit(landmark.subject, split)) continue;
+    Matrix2<double> covariance = Matrix2<double>::Zero();
+    covariance.diagonal() << landmark.sigma_x * landmark.sigma_x, landmark.sigma_y * landmark.sigma_y;
+    if (!(covariance(0, 0) > 0.0 && covariance(1, 1) > 0.0)) covariance.setZero();
+    (void)out.problem.known.add(landmark.subject, {landmark.x, landmark.y}, covariance);
+  }
+  std::map<int, std::size_t> index_of_subject;
+  for (std::size_t r = 0; r < dataset.robots.size(); ++r) index_of_subject[dataset.robots[r].subject] = r;
+  for (std::size_t r = 0; r < dataset.robots.size(); ++r) {
+    const MrclamRobot& robot = dataset.robots[r];
+    RobotRun<double> run;
+    for (std::size_t m = 0; m < robot.measurements.size();) {
+      const double time = robot.measurements[m].time;
+      ObservationFrame<double> frame{time, {}};
+      std::vector<int> seen;
+      for (; m < robot.measurements.size() && robot.measurements[m].time == time; ++m) {
+        const MrclamMeasurement& measurement = robot.measurements[m];
+        const auto subject = dataset.subject_of_barcode.find(measurement.barcode);
+        if (subject == dataset.subject_of_barcode.end()) {
+          ++out.unknown_barcodes;
+          continue;
+        }
+        if (std::find(seen.begin(), seen.end(), subject->second) != seen.end()) {
+          ++out.repeated_sightings;
+          continue;
+        }
+        seen.push_back(subject->second);
+        // The frame-common bearing error is folded into each sighting's. Its correlation within a
+        // frame is not modelled: exact for a frame of one sighting, and with two (MR.CLAM rarely
+        // has more) the frame's heading is credited with a little more information than it has.
+        const Observation<double> observation = widened.observe(subject->second, measurement.range, measurement.bearing);
+        if (const auto target = index_of_subject.find(subject->second); target != index_of_subject.end()) {
+          out.problem.sightings.push_back({time, r, target->second, observation.p_robot, observation.covariance});
+        } else {
+          frame.observations.push_back(observation);
+        }
+      }
+      if (!frame.observations.empty()) run.frames.push_back(std::move(frame));
+    }
+    auto commands = mrclamVelocityCommands(robot);
+    if (!commands) return commands.error();
+    const double end = robot.measurements.empty() ? 0.0 : std::max(robot.measurements.back().time, commands->empty() ? 0.0 : commands->back().time);
+    auto chain = odometryChainFromCommands(*commands, end, odometry_noise);
+    if (!chain) {
+      return ParseError{chain.error(), "Robot" + std::to_string(robot.subject) + "_Odometry.dat", 0, 0,
+                        std::string("odometry: ") + toString(chain.error())};
+    }
+    run.odometry = std::move(*chain);
+    out.commands.push_back(std::move(*commands));
+    out.problem.robots.push_back(std::move(run));
+  }
+  return out;
+}
+
+/// The spread of the sighting biases: for each robot and landmark that @p use_landmark accepts,
+/// seen in 5 snapshots or more, the median range and bearing errors against the groundtruth (a
+/// bias that repeats from frame to frame); out, their robust sigmas (1.4826 median absolute
+/// deviation from 0) [m], [rad]. Both 0 when fewer than 3 pairs qualify.
+template <typename UseLandmark>
+std::pair<double, double> calibrateMrclamSightingBiases(const MrclamDataset& dataset, UseLandmark use_landmark) {
+  const auto landmark_by_subject = detail::landmarksBySubject(dataset);
+  std::map<std::pair<int, int>, std::pair<std::vector<double>, std::vector<double>>> errors;
+  for (const auto& snapshot : mrclamAllSnapshots(dataset)) {
+    for (const auto& sighting : snapshot.landmarks) {
+      const auto found = landmark_by_subject.find(sighting.subject);
+      if (found == landmark_by_subject.end() || !use_landmark(sighting.subject)) continue;
+      const double dx = found->second->x - snapshot.truth.x, dy = found->second->y - snapshot.truth.y;
+      auto& pair = errors[{snapshot.robot, sighting.subject}];
+      pair.first.push_back(sighting.range - std::hypot(dx, dy));
+      pair.second.push_back(wrapAngle(sighting.bearing - (std::atan2(dy, dx) - snapshot.truth.heading)));
+    }
+  }
+  std::vector<double> range_biases, bearing_biases;
+  for (auto& entry : errors) {
+    if (entry.second.first.size() < 5) continue;
+    range_biases.push_back(std::abs(comap::detail::medianInPlace(entry.second.first)));
+    bearing_biases.push_back(std::abs(comap::detail::medianInPlace(entry.second.second)));
+  }
+  if (range_biases.size() < 3) return {0.0, 0.0};
+  return {1.4826 * comap::detail::medianInPlace(range_biases), 1.4826 * comap::detail::medianInPlace(bearing_biases)};
+}
+
+/// One method's scores over the 10 Hz grid (the CSV row of `comap-mrclam --track`).
+struct MrclamTrackScore {
+  std::string method;
+  int robots = 0;                ///< robots with a first fix
+  int samples = 0;               ///< grid samples scored (after each robot's first fix, groundtruth present)
+  double localized_fraction = 0.0;  ///< of the samples after the first fix, those with an estimate
+  double before_fix_fraction = 0.0; ///< grid samples with groundtruth before the robot's first fix
+  double pos_rmse = 0.0, pos_median = 0.0, pos_p90 = 0.0;  ///< [m]
+  double heading_median_deg = 0.0;
+  double coverage95 = 0.0;  ///< truths inside the 95 % position ellipse (chi-square 2 dof 5.991)
+  int map_mapped = 0, map_unknown = 0;
+  double map_mean = 0.0;  ///< mean distance of the mapped unknown landmarks to the survey [m]
+  bool scored = true;     ///< false without groundtruth: robots unscored
+};
+
+/// Options of trackMrclam().
+struct MrclamTrackOptions {
+  MrclamSplit split = MrclamSplit::kA;
+  RangeBearingNoise<double> noise;         ///< the sightings' noise (calibrateMrclamNoise on the split's known)
+  OdometryNoise<double> odometry_noise;    ///< fitMrclamOdometryNoise
+  TrajectoryOptions<double> solver;
+  double grid = 0.1;                       ///< scoring interval [s]
+  double max_groundtruth_gap = 0.25;       ///< no sample across a longer groundtruth gap [s]
+  bool ekf = true;                         ///< also run the per-robot EKF baseline
+};
+
+/// @brief MrclamTrackOptions for @p split with every noise model fitted on @p calibration (the
+/// dataset itself, or another with --noise-from): the range-bearing noise on the split's known
+/// landmarks (calibrateMrclamNoise), the odometry noise (fitMrclamOdometryNoise) and the sighting
+/// biases' spread (calibrateMrclamSightingBiases), all against its groundtruth.
+/// @return the fits' errors (a dataset without groundtruth cannot calibrate: kEmptyInput)
+inline Result<MrclamTrackOptions, ParseError> calibratedMrclamTrackOptions(const MrclamDataset& calibration, MrclamSplit split) {
+  MrclamTrackOptions options;
+  options.split = split;
+  const auto known = [split](int subject) { return isKnownInSplit(subject, split); };
+  const auto noise = calibrateMrclamNoise(calibration, known);
+  if (!noise) {
+    return ParseError{noise.error(), calibration.folder, 0, 0,
+                      std::string("cannot fit the range-bearing noise on the split's known landmarks: ") + toString(noise.error())};
+  }
+  options.noise = *noise;
+  const auto odometry = fitMrclamOdometryNoise(calibration);
+  if (!odometry) {
+    return ParseError{odometry.error(), calibration.folder, 0, 0,
+                      std::string("cannot fit the odometry noise: ") + toString(odometry.error())};
+  }
+  options.odometry_noise = *odometry;
+  const auto [range_bias, bearing_bias] = calibrateMrclamSightingBiases(calibration, known);
+  options.solver.range_bias_sigma = range_bias;
+  options.solver.bearing_bias_sigma = bearing_bias;
+  return options;
+}
+
+/// What trackMrclam() produced: the solution, and the scores (comap's, then the EKF's).
+struct MrclamTracking {
+  MrclamTrajectoryProblem problem;
+  TrajectorySolution<double> solution;
+  std::vector<MrclamTrackScore> scores;
+};
+
+namespace detail {
+
+/// Accumulates the errors of estimates against groundtruth on the grid.
+struct TrackScorer {
+  std::vector<double> position, heading;
+  int covered = 0, samples_after_fix = 0, samples_before_fix = 0;
+
+  void add(const TimedPose<double>& estimate, const Pose2d& truth) {
+    const Vector2<double> e(estimate.T_map_robot.x - truth.x, estimate.T_map_robot.y - truth.y);
+    position.push_back(e.norm());
+    heading.push_back(std::abs(wrapAngle(estimate.T_map_robot.heading - truth.heading)));
+    const Eigen::Matrix2d cov = estimate.covariance.topLeftCorner<2, 2>();
+    if (mahalanobisSquared(e, cov) <= 5.991464547107979) ++covered;
+  }
+
+  MrclamTrackScore score(std::string method, int robots) const {
+    MrclamTrackScore s;
+    s.method = std::move(method);
+    s.robots = robots;
+    s.samples = samples_after_fix;
+    const int all = samples_after_fix + samples_before_fix;
+    s.localized_fraction = samples_after_fix > 0 ? double(position.size()) / samples_after_fix : 0.0;
+    s.before_fix_fraction = all > 0 ? double(samples_before_fix) / all : 0.0;
+    double squared = 0.0;
+    for (const double d : position) squared += d * d;
+    s.pos_rmse = position.empty() ? std::nan("") : std::sqrt(squared / double(position.size()));
+    s.pos_median = quantileOf(position, 0.5);
+    s.pos_p90 = quantileOf(position, 0.9);
+    s.heading_median_deg = quantileOf(heading, 0.5) * 180.0 / 3.14159265358979323846;
+    s.coverage95 = position.empty() ? 0.0 : double(covered) / double(position.size());
+    return s;
+  }
+};
+
+/// The grid times of a robot's groundtruth: multiples of @p grid within its record.
+inline std::vector<double> gridTimes(const std::vector<MrclamPose>& groundtruth, double grid) {
+  std::vector<double> times;
+  if (groundtruth.empty()) return times;
+  for (double t = std::ceil(groundtruth.front().time / grid) * grid; t <= groundtruth.back().time; t += grid) times.push_back(t);
+  return times;
+}
+
+}  // namespace detail
+
+/// @brief Track and map MR.CLAM @p dataset: solveTrajectories() on mrclamTrajectoryProblem(), the
+/// unknown landmarks scored against Landmark_Groundtruth.dat; each robot's poseAt() on the grid
+/// scored against interpolateGroundtruth() (no sample across a gap over max_groundtruth_gap, none
+/// before the robot's first fix: those counted in before_fix_fraction). With options.ekf the EKF
+/// baseline (runEkf) runs per robot from comap's first fix of it (the fix, not the smoothed pose),
+/// on the same frames, and is scored the same way. A robot without groundtruth is tracked and left
+/// unscored.
+/// @return mrclamTrajectoryProblem()'s errors, and solveTrajectories()'s naming the dataset folder
+inline Result<MrclamTracking, ParseError> trackMrclam(const MrclamDataset& dataset, const MrclamTrackOptions& options = {}) {
+  auto problem = mrclamTrajectoryProblem(dataset, options.split, options.noise, options.odometry_noise);
+  if (!problem) return problem.error();
+  auto solution = solveTrajectories(problem->problem, options.solver);
+  if (!solution) return ParseError{solution.error(), dataset.folder, 0, 0, std::string("tracking: ") + toString(solution.error())};
+  MrclamTracking tracking{std::move(*problem), std::move(*solution), {}};
+  const auto& robots = tracking.solution.robots;
+  detail::TrackScorer comap_scorer, ekf_scorer;
+  int fixed = 0;
+  bool any_truth = false;
+  for (std::size_t r = 0; r < robots.size(); ++r) {
+    const auto& groundtruth = dataset.robots[r].groundtruth;
+    any_truth = any_truth || dataset.robots[r].has_groundtruth;
+    if (!robots[r].status) continue;
+    ++fixed;
+    std::vector<double> times;
+    for (const double t : detail::gridTimes(groundtruth, options.grid)) {
+      if (!interpolateGroundtruth(groundtruth, t, options.max_groundtruth_gap)) continue;
+      if (t < robots[r].first_fix_time) {
+        ++comap_scorer.samples_before_fix;
+        ++ekf_scorer.samples_before_fix;
+        continue;
+      }
+      ++comap_scorer.samples_after_fix;
+      ++ekf_scorer.samples_after_fix;
+      times.push_back(t);
+    }
+    for (const double t : times) {
+      const auto estimate = poseAt(robots[r], tracking.problem.problem.robots[r].odometry, t);
+      if (estimate) comap_scorer.add(*estimate, *interpolateGroundtruth(groundtruth, t, options.max_groundtruth_gap));
+    }
+    if (!options.ekf) continue;
+    const auto ekf = runEkf(robots[r].first_fix, tracking.problem.commands[r], tracking.problem.problem.robots[r].frames,
+                            tracking.problem.problem.known, options.odometry_noise, times);
+    if (!ekf) continue;
+    for (const auto& estimate : *ekf) {
+      ekf_scorer.add(estimate, *interpolateGroundtruth(groundtruth, estimate.time, options.max_groundtruth_gap));
+    }
+  }
+  // The map of the split's unknown landmarks against the survey.
+  MrclamTrackScore map_score;
+  double error_sum = 0.0;
+  for (const auto& landmark : dataset.landmarks) {
+    if (isKnownInSplit(landmark.subject, options.split)) continue;
+    ++map_score.map_unknown;
+    for (const auto& mapped : tracking.solution.landmarks) {
+      if (mapped.id != landmark.subject || !mapped.determined) continue;
+      ++map_score.map_mapped;
+      error_sum += std::hypot(mapped.p_map.x() - landmark.x, mapped.p_map.y() - landmark.y);
+    }
+  }
+  map_score.map_mean = map_score.map_mapped > 0 ? error_sum / map_score.map_mapped : std::nan("");
+  const auto with_map = [&](MrclamTrackScore s, bool map) {
+    s.scored = any_truth;
+    if (map) {
+      s.map_mapped = map_score.map_mapped;
+      s.map_unknown = map_score.map_unknown;
+      s.map_mean = map_score.map_mean;
+    } else {
+      s.map_unknown = map_score.map_unknown;
+      s.map_mean = std::nan("");
+    }
+    return s;
+  };
+  tracking.scores.push_back(with_map(comap_scorer.score("batch", fixed), true));
+  if (options.ekf) tracking.scores.push_back(with_map(ekf_scorer.score("ekf", fixed), false));
+  return tracking;
+}
+
+}  // namespace comap::io
