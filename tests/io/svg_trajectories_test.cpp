@@ -218,8 +218,8 @@ TEST_CASE("coordinates are written as svgNumber writes them") {
   io::TrajectorySvgScene scene = twoRobots();
   scene.robots[0].estimated = {Point(0.123456, 0.5), Point(1.0, 0.5)};
   const auto alpha = test::ofClass(test::svgElements(render(scene)), "estimated-trajectory");
-  REQUIRE(!alpha.empty());
-  CHECK(alpha[0].get("points") == "108.35,114 196,114");
+  // (one condition: cppcheck reads a REQUIRE before an index as a condition the index ignores)
+  CHECK((!alpha.empty() && alpha.front().get("points") == "108.35,114 196,114"));
 }
 
 TEST_CASE("decimation drops points closer than the spacing to the last kept one and keeps the ends") {
