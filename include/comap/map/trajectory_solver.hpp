@@ -88,6 +88,7 @@ inline Result<PoseEstimate<double>> frameFix(const KnownLandmarks<double>& known
     }
   }
   std::vector<LandmarkId> ids;
+  ids.reserve(correspondences.size());
   for (const auto& c : correspondences) ids.push_back(c.id);
   std::sort(ids.begin(), ids.end());
   if (std::unique(ids.begin(), ids.end()) - ids.begin() < 2) return Error::kTooFewLandmarks;
@@ -158,6 +159,7 @@ Result<TrajectorySolution<Scalar>> solveTrajectories(const TrajectoryProblem<Sca
 
   // Everything in double, relative to the known landmarks' centroid.
   std::vector<Vector2<double>> known_points;
+  known_points.reserve(problem.known.size());
   for (const auto& landmark : problem.known.all()) known_points.push_back(landmark.p_map.template cast<double>());
   const MapCentre<double> centre = MapCentre<double>::centroidOf(known_points);
   KnownLandmarks<double> known;
@@ -170,6 +172,7 @@ Result<TrajectorySolution<Scalar>> solveTrajectories(const TrajectoryProblem<Sca
   for (std::size_t r = 0; r < robots; ++r) {
     for (const auto& frame : problem.robots[r].frames) {
       ObservationFrame<double> copy{frame.time, {}};
+      copy.observations.reserve(frame.observations.size());
       for (const auto& observation : frame.observations) copy.observations.push_back(observation.template cast<double>());
       frames[r].push_back(std::move(copy));
     }
@@ -203,6 +206,7 @@ Result<TrajectorySolution<Scalar>> solveTrajectories(const TrajectoryProblem<Sca
     RobotTrajectory<Scalar>& out = solution.robots[r];
     // Event times: the frames (with their index) and the sightings, in time order.
     std::vector<std::pair<double, int>> events;
+    events.reserve(frames[r].size() + sighting_times[r].size());
     for (std::size_t k = 0; k < frames[r].size(); ++k) events.emplace_back(frames[r][k].time, static_cast<int>(k));
     for (double t : sighting_times[r]) events.emplace_back(t, -1);
     std::sort(events.begin(), events.end());
@@ -320,9 +324,12 @@ Result<TrajectorySolution<Scalar>> solveTrajectories(const TrajectoryProblem<Sca
   std::vector<LandmarkId> landmark_ids;
   std::map<LandmarkId, int> landmark_offset;
   std::vector<Vector2<double>> landmark_points;
-  for (auto& [id, points] : projections) {
+  for (const auto& entry : projections) {
+    const LandmarkId id = entry.first;
+    const std::vector<Vector2<double>>& points = entry.second;  // not a structured binding: the lambda reads it
     const auto median = [&](int axis) {
       std::vector<double> values;
+      values.reserve(points.size());
       for (const auto& p : points) values.push_back(p(axis));
       std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2), values.end());
       return values[values.size() / 2];
