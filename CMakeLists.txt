@@ -20,6 +20,9 @@ option(COMAP_EXTERN_TEMPLATES
   "Compile comap's heavy float and double templates once, in comap_instances, for the tests, examples and benchmarks"
   OFF)
 option(COMAP_TEST_HEADER_UNITS "Compile each public header on its own as part of the tests" ON)
+option(COMAP_BUILD_DATA_TESTS
+  "Build the tests that run whole real datasets (tests/data; MR.CLAM from COMAP_SHARED_DATA_DIR): meant for an optimized build"
+  OFF)
 option(COMAP_WITH_NAOQI "Build examples/naoqi against the NAOqi SDK (libqi); fails if not found" OFF)
 option(COMAP_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
 set(COMAP_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
@@ -44,7 +47,7 @@ target_compile_options(comap_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow>)
 
 include(cmake/comapInstances.cmake)
-if(COMAP_BUILD_TESTS OR COMAP_BUILD_EXAMPLES OR COMAP_BUILD_BENCHMARKS OR COMAP_BUILD_FUZZERS)
+if(COMAP_BUILD_TESTS OR COMAP_BUILD_EXAMPLES OR COMAP_BUILD_BENCHMARKS OR COMAP_BUILD_FUZZERS OR COMAP_BUILD_DATA_TESTS)
   enable_testing()
 endif()
 # What comap's own programs link: the header-only library, or it with its instances compiled once.
@@ -65,6 +68,9 @@ elseif(COMAP_WITH_NAOQI)
 endif()
 if(COMAP_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(COMAP_BUILD_DATA_TESTS)
+  add_subdirectory(tests/data)
 endif()
 if(COMAP_BUILD_FUZZERS)
   add_subdirectory(fuzz)

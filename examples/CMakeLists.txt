@@ -211,10 +211,7 @@ comap_map_test(plan_bad_option PROGRAM comap-plan EXIT 2 ARGS --bogus STDOUT_EMP
 
 # The MR.CLAM evaluation. Its run on Dataset 7 needs the shared data and is left out without it.
 add_executable(comap-mrclam comap_mrclam.cpp)
-# Optimized even in Debug and header-only (see comap_data_tests in tests/): --track runs whole
-# MR.CLAM datasets, which at -O0 take minutes instead of seconds.
-target_compile_options(comap-mrclam PRIVATE $<$<CONFIG:Debug>:-O2>)
-target_link_libraries(comap-mrclam PRIVATE comap::comap comap_warnings CLI11::CLI11)
+target_link_libraries(comap-mrclam PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 set(bad_dataset "${CMAKE_CURRENT_SOURCE_DIR}/data/mrclam_malformed")
 comap_map_test(mrclam_help PROGRAM comap-mrclam EXIT 0 ARGS --help STDOUT_HAS "Usage: comap-mrclam" "--ellipses"
                STDERR_EMPTY)
@@ -239,12 +236,7 @@ comap_map_test(mrclam_track_with_solver PROGRAM comap-mrclam EXIT 2 ARGS --track
                STDERR_HAS "--track takes no --solver")
 set(dataset7 "${COMAP_SHARED_DATA_DIR}/mrclam/Dataset7")
 if(EXISTS "${dataset7}/Barcodes.dat")
-  # The whole run of every robot, batch beside the EKF baseline, and the trajectories' picture.
-  comap_map_test(mrclam_dataset7_track PROGRAM comap-mrclam EXIT 0 ARGS --track --dataset "${dataset7}" --format csv
-                 --svg track.svg FILE track.svg FILE_HAS "class=\"legend\"" ">robot 5"
-                 STDOUT_HAS "dataset,split,method,robots,samples,localized_fraction,pos_rmse_m,pos_median_m,pos_p90_m,heading_median_deg,coverage95,map_mapped,map_unknown,map_mean_m\nDataset7,A,batch,5,"
-                            "\nDataset7,A,ekf,5,"
-                 STDERR_HAS "comap-mrclam: wrote track.svg\n")
+  # (`--track` over the whole of Dataset 7 is tested in an optimized build: tests/data.)
   comap_map_test(mrclam_dataset7_csv PROGRAM comap-mrclam EXIT 0 ARGS --dataset "${dataset7}" --format csv
                  --svg map.svg --map-csv map.csv FILE map.csv FILE_HAS "UnknownLandmark,7,"
                  STDOUT_HAS "dataset,split,solver,snapshots,localized,pos_median_m,pos_p90_m,heading_median_deg,coverage95,map_mapped,map_unknown,map_mean_m,robot1_map_mean_m\nDataset7,A,robust,1093,"

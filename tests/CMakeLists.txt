@@ -3,6 +3,8 @@ include(doctest)
 
 file(GLOB_RECURSE comap_test_sources CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+# tests/data (whole real-data runs) is a program of its own, built with COMAP_BUILD_DATA_TESTS.
+list(FILTER comap_test_sources EXCLUDE REGEX "/tests/data/")
 
 # Each public header compiles on its own: one generated translation unit per header, a compile
 # check only (an object library nothing links). Its precompiled header holds only what every
@@ -24,24 +26,13 @@ if(COMAP_TEST_HEADER_UNITS)
   target_precompile_headers(comap_header_units PRIVATE <Eigen/Core> <Eigen/Geometry>)
 endif()
 
-# The tests that run whole real-data runs (every robot of an MR.CLAM dataset over 900 s) are a
-# program of their own, compiled optimized even in Debug (sanitizers kept) and header-only: Eigen
-# at -O0 is 20 to 50 times slower, and with the instances or the other tests linked in, the linker
-# may pick their unoptimized copies of the same inline functions.
-set(comap_data_test_sources "${CMAKE_CURRENT_SOURCE_DIR}/io/mrclam_tracking_test.cpp")
-list(REMOVE_ITEM comap_test_sources ${comap_data_test_sources})
-add_executable(comap_data_tests main.cpp ${comap_data_test_sources})
-target_compile_options(comap_data_tests PRIVATE $<$<CONFIG:Debug>:-O2>)
-target_include_directories(comap_data_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}")
-target_link_libraries(comap_data_tests PRIVATE comap::comap comap_warnings doctest::doctest)
-target_compile_definitions(comap_data_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")
-add_test(NAME "comap_data_tests" COMMAND comap_data_tests --no-intro --no-version)
-
 add_executable(comap_tests main.cpp ${comap_test_sources})
 target_precompile_headers(comap_tests PRIVATE <doctest/doctest.h> <Eigen/Core> <Eigen/Geometry> <algorithm> <cmath>
                           <limits> <random> <string> <vector>)
 # main.cpp compiles doctest's implementation, which the precompiled doctest header has left out.
 set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+# (.ci/static-analysis reads the test files in groups of one translation unit each: their
+# file-local helpers have distinct names, or live in support/.)
 target_include_directories(comap_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}")
 target_link_libraries(comap_tests PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings doctest::doctest)
 target_compile_definitions(comap_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")

@@ -25,7 +25,7 @@ template <typename Scalar> comap::Matrix2<Scalar> matrix(double xx, double xy, d
 }
 
 /// The unit square (0, 0)-(1, 1), counter-clockwise.
-template <typename Scalar> comap::Area<Scalar> unitSquare() {
+template <typename Scalar> comap::Area<Scalar> unitSquareArea() {
   auto area = comap::makeArea<Scalar>({test::point<Scalar>(0, 0), test::point<Scalar>(1, 0), test::point<Scalar>(1, 1), test::point<Scalar>(0, 1)});
   REQUIRE(area);
   return *area;
@@ -100,7 +100,7 @@ const comap::UnknownLandmarkEstimate<Scalar>& unknownById(const comap::SharedMap
 
 TEST_SUITE("area") {
 TEST_CASE_TEMPLATE("Area of the unit square: contains with its boundary and signed distances", Scalar, float, double) {
-  const comap::Area<Scalar> square = unitSquare<Scalar>();
+  const comap::Area<Scalar> square = unitSquareArea<Scalar>();
   CHECK(square.edgeCount() == 4);
   CHECK(square.surface() == Scalar(1));
   CHECK(square.contains(test::point<Scalar>(0.5, 0.5)));
@@ -136,7 +136,7 @@ TEST_CASE_TEMPLATE("Area keeps vertices counter-clockwise and answers alike for 
   CHECK(clockwise->surface() == Scalar(1));
   CHECK(clockwise->vertices()[0] == test::point<Scalar>(1, 0));  // reversed
   CHECK(clockwise->vertices()[3] == test::point<Scalar>(0, 0));
-  const comap::Area<Scalar> square = unitSquare<Scalar>();
+  const comap::Area<Scalar> square = unitSquareArea<Scalar>();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> coordinate(-0.5, 1.5);
   for (int trial = 0; trial < 200; ++trial) {
@@ -151,7 +151,7 @@ TEST_CASE_TEMPLATE("Area keeps vertices counter-clockwise and answers alike for 
 
 TEST_CASE_TEMPLATE("Area Mahalanobis distance with an isotropic covariance is Euclidean over sigma", Scalar, float,
                    double) {
-  const comap::Area<Scalar> square = unitSquare<Scalar>();
+  const comap::Area<Scalar> square = unitSquareArea<Scalar>();
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(0.01, 0, 0.01);  // sigma = 0.1 m
   const std::vector<comap::Vector2<Scalar>> means = {test::point<Scalar>(1.3, 0.5), test::point<Scalar>(0.5, -0.2),
                                                      test::point<Scalar>(1.3, 1.4), test::point<Scalar>(0.5, 0.4)};
@@ -184,7 +184,7 @@ TEST_CASE_TEMPLATE("Area Mahalanobis distance and constrained estimate with an a
   // Edge y = 0: the line's nearest point (1.25, 0) is off the edge; its vertex (1, 0) has
   // d = (0.5, 0.5), C^-1 = (1 / 0.06) [[2, -1], [-1, 2]], d^T C^-1 d = 0.5 / 0.06, distance 2.89 > 2.5.
   // Constrained covariance C - C n n^T C / (n^T C n) = C - [[0.04, 0.02], [0.02, 0.01]] = diag(0, 0.03).
-  const comap::Area<Scalar> square = unitSquare<Scalar>();
+  const comap::Area<Scalar> square = unitSquareArea<Scalar>();
   const comap::Vector2<Scalar> mean = test::point<Scalar>(1.5, 0.5);
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(0.04, 0.02, 0.04);
   const auto nearest = square.nearestBoundaryPointMahalanobis(mean, covariance);
@@ -221,7 +221,7 @@ TEST_CASE_TEMPLATE("Area constrains a mean beyond a corner to the vertex and col
   // Mean (1.3, -0.4), C = 0.01 I: nearest is vertex (1, 0), d = m - p* = (0.3, -0.4), |d| = 0.5,
   // Mahalanobis 5. C' = C - d d^T / (d^T C^-1 d) = 0.01 (I - u u^T), u = (0.6, -0.8):
   // 0.01 [[0.64, 0.48], [0.48, 0.36]].
-  const comap::Area<Scalar> square = unitSquare<Scalar>();
+  const comap::Area<Scalar> square = unitSquareArea<Scalar>();
   const auto constrained = square.constrain(test::point<Scalar>(1.3, -0.4), matrix<Scalar>(0.01, 0, 0.01));
   REQUIRE(constrained);
   CHECK(constrained->constrained);
@@ -234,7 +234,7 @@ TEST_CASE_TEMPLATE("Area constrains a mean beyond a corner to the vertex and col
 }
 
 TEST_CASE_TEMPLATE("Area leaves a mean inside unconstrained", Scalar, float, double) {
-  const comap::Area<Scalar> square = unitSquare<Scalar>();
+  const comap::Area<Scalar> square = unitSquareArea<Scalar>();
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(0.04, 0.01, 0.02);
   for (const auto& mean : {test::point<Scalar>(0.5, 0.5), test::point<Scalar>(1, 0.5), test::point<Scalar>(0, 0)}) {
     CAPTURE(mean.transpose());
@@ -394,7 +394,7 @@ TEST_CASE_TEMPLATE("makeArea rejects invalid polygons", Scalar, float, double) {
 }
 
 TEST_CASE_TEMPLATE("Area reports NaN inputs and invalid covariances", Scalar, float, double) {
-  const comap::Area<Scalar> square = unitSquare<Scalar>();
+  const comap::Area<Scalar> square = unitSquareArea<Scalar>();
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   const comap::Vector2<Scalar> bad_point(nan, Scalar(0.5));
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(0.01, 0, 0.01);
@@ -414,7 +414,7 @@ TEST_CASE_TEMPLATE("Area reports NaN inputs and invalid covariances", Scalar, fl
 
 TEST_CASE_TEMPLATE("Area handles tiny covariances without underflow", Scalar, float, double) {
   // sigma 1e-9 m: Mahalanobis distances of 1e8 and a constrained estimate exactly on the edge.
-  const comap::Area<Scalar> square = unitSquare<Scalar>();
+  const comap::Area<Scalar> square = unitSquareArea<Scalar>();
   const comap::Matrix2<Scalar> covariance = matrix<Scalar>(1e-18, 0, 1e-18);
   const auto report = square.check(test::point<Scalar>(1.1, 0.5), covariance);
   REQUIRE(report);

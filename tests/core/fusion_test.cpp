@@ -1,6 +1,7 @@
 #include <comap/core/fusion.hpp>
 
 #include "support/checks.hpp"
+#include "support/matrices.hpp"
 
 #include <doctest/doctest.h>
 
@@ -21,11 +22,7 @@ comap::MappedLandmark<Scalar> placement(double x, double y, double xx, double xy
   return placed;
 }
 
-/// Scales from 1e-30 to 1e30 in float, 1e-300 to 1e300 in double.
-template <typename Scalar> std::vector<Scalar> extremeScales() {
-  if (sizeof(Scalar) == sizeof(float)) return {Scalar(1e-30), Scalar(1e-12), Scalar(1), Scalar(1e12), Scalar(1e30)};
-  return {Scalar(1e-300), Scalar(1e-30), Scalar(1), Scalar(1e30), Scalar(1e300)};
-}
+using comap::test::extremeScales;
 
 }  // namespace
 

@@ -17,7 +17,7 @@ template <typename Scalar> comap::Segment2<Scalar> segment(double x1, double y1,
   return comap::Segment2<Scalar>{test::point<Scalar>(x1, y1), test::point<Scalar>(x2, y2)};
 }
 
-template <typename Scalar> comap::Polygon2<Scalar> unitSquare() {
+template <typename Scalar> comap::Polygon2<Scalar> unitSquarePolygon() {
   return {test::point<Scalar>(0, 0), test::point<Scalar>(1, 0), test::point<Scalar>(1, 1), test::point<Scalar>(0, 1)};
 }
 
@@ -81,7 +81,7 @@ TEST_CASE_TEMPLATE("segmentsIntersect agrees with a parametric oracle on random 
 }
 
 TEST_CASE_TEMPLATE("signedArea is the shoelace area with the orientation as its sign", Scalar, float, double) {
-  auto square = unitSquare<Scalar>();
+  auto square = unitSquarePolygon<Scalar>();
   CHECK(comap::signedArea(square) == Scalar(1));
   std::reverse(square.begin(), square.end());
   CHECK(comap::signedArea(square) == Scalar(-1));
@@ -92,7 +92,7 @@ TEST_CASE_TEMPLATE("signedArea is the shoelace area with the orientation as its 
 
 TEST_CASE_TEMPLATE("pointInPolygon follows the even-odd rule and counts the boundary as inside", Scalar, float,
                    double) {
-  const auto square = unitSquare<Scalar>();
+  const auto square = unitSquarePolygon<Scalar>();
   CHECK(comap::pointInPolygon(test::point<Scalar>(0.5, 0.5), square));
   CHECK_FALSE(comap::pointInPolygon(test::point<Scalar>(1.5, 0.5), square));
   CHECK_FALSE(comap::pointInPolygon(test::point<Scalar>(-0.17, 0.5), square));  // the study's landmark 107
@@ -112,7 +112,7 @@ TEST_CASE_TEMPLATE("pointInPolygon follows the even-odd rule and counts the boun
 }
 
 TEST_CASE_TEMPLATE("distanceToBoundary is the distance to the nearest edge inside or out", Scalar, float, double) {
-  const auto square = unitSquare<Scalar>();
+  const auto square = unitSquarePolygon<Scalar>();
   CHECK(comap::distanceToBoundary(test::point<Scalar>(0.5, 0.5), square) == doctest::Approx(0.5));
   CHECK(comap::distanceToBoundary(test::point<Scalar>(0.5, 0.9), square) == doctest::Approx(0.1).epsilon(1e-5));
   CHECK(comap::distanceToBoundary(test::point<Scalar>(-0.17, 0.5), square) == doctest::Approx(0.17).epsilon(1e-5));

@@ -2,6 +2,7 @@
 
 #include "support/checks.hpp"
 #include "support/geometry_oracles.hpp"
+#include "support/matrices.hpp"
 #include "support/tolerance.hpp"
 
 #include <doctest/doctest.h>
@@ -15,11 +16,7 @@ namespace test = comap::test;
 
 namespace {
 
-/// Scales from 1e-30 to 1e30 in float, 1e-300 to 1e300 in double.
-template <typename Scalar> std::vector<Scalar> extremeScales() {
-  if (sizeof(Scalar) == sizeof(float)) return {Scalar(1e-30), Scalar(1e-12), Scalar(1), Scalar(1e12), Scalar(1e30)};
-  return {Scalar(1e-300), Scalar(1e-30), Scalar(1), Scalar(1e30), Scalar(1e300)};
-}
+using comap::test::extremeScales;
 
 template <typename Scalar> comap::Matrix2<Scalar> covariance2(double xx, double xy, double yy) {
   comap::Matrix2<Scalar> covariance;

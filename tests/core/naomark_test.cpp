@@ -14,7 +14,7 @@
 
 namespace {
 
-constexpr double kMarkDiameter = 0.155;  // the study's Naomarks [m]
+constexpr double kNaomarkDiameter = 0.155;  // the study's Naomarks [m]
 
 /// A detection as the top camera of a standing NAO might report it: camera ~0.45 m up, tilted and
 /// turned at random; the mark 0.5 m to 7.75 m away.
@@ -35,7 +35,7 @@ template <typename Scalar> comap::MarkDetection<Scalar> randomDetection(std::mt1
 /// The robot-frame position as a function of (alpha, beta, size_x), in double, through the public
 /// building blocks (distanceFromAngularSize, landmarkInRobot).
 Eigen::Vector2d positionOf(const Eigen::Isometry3d& T_robot_camera, const Eigen::Vector3d& angles) {
-  const double d = *comap::distanceFromAngularSize(kMarkDiameter, angles(2));
+  const double d = *comap::distanceFromAngularSize(kNaomarkDiameter, angles(2));
   return comap::landmarkInRobot(T_robot_camera, d, angles(0), angles(1)).head<2>();
 }
 
@@ -60,7 +60,7 @@ TEST_CASE_TEMPLATE("observeNaomark hand-worked: a mark straight ahead of an iden
   detection.size_y = Scalar(0.1);
   const Scalar pixel = comap::kQvgaPixelAngle<Scalar>;
   const comap::NaomarkNoise<Scalar> one_pixel{pixel, pixel, pixel};
-  const auto observation = comap::observeNaomark(detection, Scalar(kMarkDiameter), one_pixel);
+  const auto observation = comap::observeNaomark(detection, Scalar(kNaomarkDiameter), one_pixel);
   REQUIRE(observation);
   CHECK(observation->id == 80);
   const Scalar tol = comap::test::pick<Scalar>(1e-5, 1e-12);
@@ -82,10 +82,10 @@ TEST_CASE_TEMPLATE("observeNaomark position equals landmarkInRobot at the range 
   for (int trial = 0; trial < 300; ++trial) {
     CAPTURE(trial);
     const auto detection = randomDetection<Scalar>(rng);
-    const auto observation = comap::observeNaomark(detection, Scalar(kMarkDiameter));
+    const auto observation = comap::observeNaomark(detection, Scalar(kNaomarkDiameter));
     REQUIRE(observation);
     CHECK(observation->id == detection.id);
-    const auto d = comap::distanceFromAngularSize(Scalar(kMarkDiameter), detection.size_x);
+    const auto d = comap::distanceFromAngularSize(Scalar(kNaomarkDiameter), detection.size_x);
     REQUIRE(d);
     const comap::Vector2<Scalar> expected =
         comap::landmarkInRobot(detection.T_robot_camera, *d, detection.alpha, detection.beta).template head<2>();
@@ -108,7 +108,7 @@ TEST_CASE_TEMPLATE("observeNaomark covariance is J diag(sigma^2) J^T with J from
   for (int trial = 0; trial < 300; ++trial) {
     CAPTURE(trial);
     const auto detection = randomDetection<Scalar>(rng);
-    const auto observation = comap::observeNaomark(detection, Scalar(kMarkDiameter), noise);
+    const auto observation = comap::observeNaomark(detection, Scalar(kNaomarkDiameter), noise);
     REQUIRE(observation);
     const Eigen::Isometry3d T_robot_camera = detection.T_robot_camera.template cast<double>();
     const Eigen::Vector3d angles(static_cast<double>(detection.alpha), static_cast<double>(detection.beta),
@@ -137,9 +137,9 @@ TEST_CASE_TEMPLATE("observeNaomark range deviation along the line of sight is ~d
     detection.size_x = Scalar(0.01);
     detection.T_robot_camera = comap::transformFromPosition6D(Scalar(0), Scalar(0), Scalar(0.45), Scalar(0), Scalar(0),
                                                               Scalar(0));
-    const auto observation = comap::observeNaomark(detection, Scalar(kMarkDiameter), noise);
+    const auto observation = comap::observeNaomark(detection, Scalar(kNaomarkDiameter), noise);
     REQUIRE(observation);
-    const double d = static_cast<double>(*comap::distanceFromAngularSize(Scalar(kMarkDiameter), detection.size_x));
+    const double d = static_cast<double>(*comap::distanceFromAngularSize(Scalar(kNaomarkDiameter), detection.size_x));
     const Eigen::Vector2d line_of_sight(std::cos(alpha), std::sin(alpha));
     const Eigen::Vector2d across(-std::sin(alpha), std::cos(alpha));
     const Eigen::Matrix2d covariance = observation->covariance.template cast<double>();
@@ -147,7 +147,7 @@ TEST_CASE_TEMPLATE("observeNaomark range deviation along the line of sight is ~d
     const double sigma_across = std::sqrt(across.dot(covariance * across));
     const double sigma = static_cast<double>(noise.sigma_size);
     // d^2 sigma / s (= 2.58 m for half a pixel); the exact ratio is cos^2(size_x / 2) = 1 - 2.5e-5.
-    CHECK(sigma_range == doctest::Approx(d * d * sigma / kMarkDiameter).epsilon(1e-3));
+    CHECK(sigma_range == doctest::Approx(d * d * sigma / kNaomarkDiameter).epsilon(1e-3));
     // Across the line of sight the deviation is d sigma_alpha (= 0.026 m): 100 times smaller.
     CHECK(sigma_across == doctest::Approx(d * static_cast<double>(noise.sigma_alpha)).epsilon(1e-3));
     CHECK(sigma_range > 50.0 * sigma_across);
@@ -159,10 +159,10 @@ TEST_CASE_TEMPLATE("observeNaomark ignores size_y and heading", Scalar, float, d
   for (int trial = 0; trial < 50; ++trial) {
     CAPTURE(trial);
     auto detection = randomDetection<Scalar>(rng);
-    const auto reference = comap::observeNaomark(detection, Scalar(kMarkDiameter));
+    const auto reference = comap::observeNaomark(detection, Scalar(kNaomarkDiameter));
     detection.size_y = Scalar(2) * detection.size_x;
     detection.heading = Scalar(1.3);
-    const auto changed = comap::observeNaomark(detection, Scalar(kMarkDiameter));
+    const auto changed = comap::observeNaomark(detection, Scalar(kNaomarkDiameter));
     REQUIRE(reference);
     REQUIRE(changed);
     CHECK(changed->p_robot == reference->p_robot);
@@ -173,7 +173,7 @@ TEST_CASE_TEMPLATE("observeNaomark ignores size_y and heading", Scalar, float, d
 TEST_CASE_TEMPLATE("observeNaomark errors", Scalar, float, double) {
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   const Scalar inf = std::numeric_limits<Scalar>::infinity();
-  const Scalar diameter = Scalar(kMarkDiameter);
+  const Scalar diameter = Scalar(kNaomarkDiameter);
   comap::MarkDetection<Scalar> detection;
   detection.id = 64;
   detection.alpha = Scalar(0.1);

@@ -3,6 +3,7 @@
 #include "support/checks.hpp"
 #include "support/error_checks.hpp"
 #include "support/geometry_oracles.hpp"
+#include "support/matrices.hpp"
 #include "support/random.hpp"
 
 #include <doctest/doctest.h>
@@ -13,11 +14,7 @@
 
 namespace {
 
-template <typename Scalar> comap::Matrix2<Scalar> matrix2(double a, double b, double c, double d) {
-  comap::Matrix2<Scalar> m;
-  m << static_cast<Scalar>(a), static_cast<Scalar>(b), static_cast<Scalar>(c), static_cast<Scalar>(d);
-  return m;
-}
+using comap::test::matrix2;
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 #include "support/checks.hpp"
 #include "support/error_checks.hpp"
 #include "support/geometry_oracles.hpp"
+#include "support/matrices.hpp"
 
 #include <doctest/doctest.h>
 
@@ -18,11 +19,7 @@ comap::Observation<Scalar> at(comap::LandmarkId id, double x, double y, double s
   return comap::Observation<Scalar>::fromPoint(id, p, static_cast<Scalar>(sigma));
 }
 
-template <typename Scalar> comap::Matrix2<Scalar> matrix2(double a, double b, double c, double d) {
-  comap::Matrix2<Scalar> m;
-  m << static_cast<Scalar>(a), static_cast<Scalar>(b), static_cast<Scalar>(c), static_cast<Scalar>(d);
-  return m;
-}
+using comap::test::matrix2;
 
 /// Three sweeps, hand-worked below:
 ///   id 3: (0, 0) (2, 0) (1, 3), sigmas 0.1 0.2 0.3    -> mean (1, 1)

@@ -12,19 +12,16 @@ namespace test = comap::test;
 namespace {
 
 template <typename Scalar>
-comap::Result<comap::KnownLandmarks<Scalar>, comap::io::ParseError> parse(const std::string& text) {
+comap::Result<comap::KnownLandmarks<Scalar>, comap::io::ParseError> parseKnown(const std::string& text) {
   std::istringstream in(text);
   return comap::io::readKnownLandmarksCsv<Scalar>(in, "known.csv");
 }
-
-/// The failure's "file:line:column: message", or "" when it parsed.
-template <typename R> std::string message(const R& result) { return result ? std::string() : comap::io::toString(result.error()); }
 
 }  // namespace
 
 TEST_SUITE("io/known_landmarks_csv") {
 TEST_CASE_TEMPLATE("known landmarks are read in file order with exact values", Scalar, float, double) {
-  const auto landmarks = parse<Scalar>("# surveyed marks\nid,x,y\n68,1.11,2.40\n\n119, 1.60 ,1.89\n85,+0.75,-2.15\n");
+  const auto landmarks = parseKnown<Scalar>("# surveyed marks\nid,x,y\n68,1.11,2.40\n\n119, 1.60 ,1.89\n85,+0.75,-2.15\n");
   REQUIRE(landmarks);
   REQUIRE(landmarks->size() == 3);
   const auto& all = landmarks->all();
@@ -41,7 +38,7 @@ TEST_CASE_TEMPLATE("known landmarks are read in file order with exact values", S
 }
 
 TEST_CASE_TEMPLATE("known landmark columns may come in any order and any case", Scalar, float, double) {
-  const auto landmarks = parse<Scalar>("Y,ID,X\r\n2.5,7,1.25\r\n");
+  const auto landmarks = parseKnown<Scalar>("Y,ID,X\r\n2.5,7,1.25\r\n");
   REQUIRE(landmarks);
   REQUIRE(landmarks->size() == 1);
   CHECK(landmarks->all()[0].id == 7);
@@ -50,84 +47,84 @@ TEST_CASE_TEMPLATE("known landmark columns may come in any order and any case", 
 }
 
 TEST_CASE_TEMPLATE("a file without known landmarks is one error at its header", Scalar, float, double) {
-  const auto header_only = parse<Scalar>("# surveyed marks\nid,x,y\n# nothing yet\n\n");
+  const auto header_only = parseKnown<Scalar>("# surveyed marks\nid,x,y\n# nothing yet\n\n");
   CHECK(test::errorOf(header_only) == comap::Error::kEmptyInput);
-  CHECK(message(header_only) == "known.csv:2: no known landmarks in the file");
-  const auto nothing = parse<Scalar>("");
+  CHECK(test::messageOf(header_only) == "known.csv:2: no known landmarks in the file");
+  const auto nothing = parseKnown<Scalar>("");
   CHECK(test::errorOf(nothing) == comap::Error::kEmptyInput);
-  CHECK(message(nothing) == "known.csv: no known landmarks in the file");
+  CHECK(test::messageOf(nothing) == "known.csv: no known landmarks in the file");
 }
 
 TEST_CASE_TEMPLATE("bad known landmark files name file line and column", Scalar, float, double) {
   SUBCASE("missing file") {
     const auto r = comap::io::readKnownLandmarksCsvFile<Scalar>("no/such/known.csv");
     CHECK(test::errorOf(r) == comap::Error::kIoError);
-    CHECK(message(r) == "no/such/known.csv: cannot open file for reading");
+    CHECK(test::messageOf(r) == "no/such/known.csv: cannot open file for reading");
   }
   SUBCASE("empty file") {
-    const auto r = parse<Scalar>("# only a comment\n");
+    const auto r = parseKnown<Scalar>("# only a comment\n");
     CHECK(test::errorOf(r) == comap::Error::kEmptyInput);
-    CHECK(message(r) == "known.csv: no known landmarks in the file");
+    CHECK(test::messageOf(r) == "known.csv: no known landmarks in the file");
   }
   SUBCASE("unknown column") {
-    const auto r = parse<Scalar>("# c\nid,x,y,z\n1,2,3,4\n");
+    const auto r = parseKnown<Scalar>("# c\nid,x,y,z\n1,2,3,4\n");
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
-    CHECK(message(r) == "known.csv:2:8: unknown column 'z' (known columns: id, x, y)");
+    CHECK(test::messageOf(r) == "known.csv:2:8: unknown column 'z' (known columns: id, x, y)");
   }
   SUBCASE("column given twice") {
-    const auto r = parse<Scalar>("id,x, X,y\n");
+    const auto r = parseKnown<Scalar>("id,x, X,y\n");
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
-    CHECK(message(r) == "known.csv:1:7: column 'X' appears twice");
+    CHECK(test::messageOf(r) == "known.csv:1:7: column 'X' appears twice");
   }
   SUBCASE("missing column") {
-    const auto r = parse<Scalar>("id,x\n1,2\n");
+    const auto r = parseKnown<Scalar>("id,x\n1,2\n");
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
-    CHECK(message(r) == "known.csv:1:1: missing column 'y' (known landmarks need id, x, y)");
+    CHECK(test::messageOf(r) == "known.csv:1:1: missing column 'y' (known landmarks need id, x, y)");
   }
   SUBCASE("too few fields") {
-    const auto r = parse<Scalar>("id,x,y\n68,1.0\n");
+    const auto r = parseKnown<Scalar>("id,x,y\n68,1.0\n");
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
-    CHECK(message(r) == "known.csv:2:1: a known landmark row needs 3 fields, found 2");
+    CHECK(test::messageOf(r) == "known.csv:2:1: a known landmark row needs 3 fields, found 2");
   }
   SUBCASE("too many fields") {
-    const auto r = parse<Scalar>("id,x,y\n68,1.0,2.0,3.0\n");
+    const auto r = parseKnown<Scalar>("id,x,y\n68,1.0,2.0,3.0\n");
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
-    CHECK(message(r) == "known.csv:2:12: a known landmark row needs 3 fields, found 4");
+    CHECK(test::messageOf(r) == "known.csv:2:12: a known landmark row needs 3 fields, found 4");
   }
   SUBCASE("non-numeric field") {
-    const auto r = parse<Scalar>("id,x,y\n68,1.11,two\n");
+    const auto r = parseKnown<Scalar>("id,x,y\n68,1.11,two\n");
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
-    CHECK(message(r) == "known.csv:2:9: y is not a number: 'two'");
+    CHECK(test::messageOf(r) == "known.csv:2:9: y is not a number: 'two'");
   }
   SUBCASE("id that is not an integer") {
-    const auto r = parse<Scalar>("id,x,y\n6.8,1,2\n");
+    const auto r = parseKnown<Scalar>("id,x,y\n6.8,1,2\n");
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
-    CHECK(message(r) == "known.csv:2:1: id is not an integer: '6.8'");
+    CHECK(test::messageOf(r) == "known.csv:2:1: id is not an integer: '6.8'");
   }
   SUBCASE("non-finite field") {
-    const auto r = parse<Scalar>("id,x,y\n68,inf,2\n");
+    const auto r = parseKnown<Scalar>("id,x,y\n68,inf,2\n");
     CHECK(test::errorOf(r) == comap::Error::kNonFiniteInput);
-    CHECK(message(r) == "known.csv:2:4: x is not finite: 'inf'");
+    CHECK(test::messageOf(r) == "known.csv:2:4: x is not finite: 'inf'");
   }
   SUBCASE("id zero") {
-    const auto r = parse<Scalar>("id,x,y\n0,1,2\n");
+    const auto r = parseKnown<Scalar>("id,x,y\n0,1,2\n");
     CHECK(test::errorOf(r) == comap::Error::kInvalidId);
-    CHECK(message(r) == "known.csv:2:1: landmark id must be a positive integer, got 0");
+    CHECK(test::messageOf(r) == "known.csv:2:1: landmark id must be a positive integer, got 0");
   }
   SUBCASE("negative id") {
-    const auto r = parse<Scalar>("x,y,id\n1,2, -3\n");
+    const auto r = parseKnown<Scalar>("x,y,id\n1,2, -3\n");
     CHECK(test::errorOf(r) == comap::Error::kInvalidId);
-    CHECK(message(r) == "known.csv:2:6: landmark id must be a positive integer, got -3");
+    CHECK(test::messageOf(r) == "known.csv:2:6: landmark id must be a positive integer, got -3");
   }
   SUBCASE("duplicate id") {
-    const auto r = parse<Scalar>("id,x,y\n68,1,2\n# again\n119,1,1\n68,3,4\n");
+    const auto r = parseKnown<Scalar>("id,x,y\n68,1,2\n# again\n119,1,1\n68,3,4\n");
     CHECK(test::errorOf(r) == comap::Error::kDuplicateId);
-    CHECK(message(r) == "known.csv:5:1: landmark id 68 is used twice (first on line 2)");
+    CHECK(test::messageOf(r) == "known.csv:5:1: landmark id 68 is used twice (first on line 2)");
   }
   SUBCASE("unterminated quote") {
-    const auto r = parse<Scalar>("id,x,y\n68,\"1,2\n");
+    const auto r = parseKnown<Scalar>("id,x,y\n68,\"1,2\n");
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
-    CHECK(message(r) == "known.csv:2:4: unterminated quoted field");
+    CHECK(test::messageOf(r) == "known.csv:2:4: unterminated quoted field");
   }
 }
 }

@@ -8,13 +8,14 @@
 #include <string>
 
 #include "support/svg_parse.hpp"
+#include "support/shared_data.hpp"
 
 using namespace comap;
 
 namespace {
 
-std::filesystem::path dataset7() { return std::filesystem::path(COMAP_SHARED_DATA_DIR) / "mrclam" / "Dataset7"; }
-bool noDataset7() { return !std::filesystem::exists(dataset7() / "Barcodes.dat"); }
+using comap::test::dataset7;
+using comap::test::noDataset7;
 
 /// A made-up dataset: robot 1 still at the origin facing +x, seeing landmarks 6 (known in split
 /// A), 9 (known) and 7 (unknown) exactly, in two frames 0.5 s apart; robots 2-5 have no data.

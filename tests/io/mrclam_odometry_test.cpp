@@ -21,7 +21,7 @@ namespace {
 const fs::path kDataset7 = fs::path(COMAP_SHARED_DATA_DIR) / "mrclam" / "Dataset7";
 
 /// Read once, without the measurement files (not needed here, and half the reading time).
-const io::MrclamDataset& dataset7() {
+const io::MrclamDataset& readDataset7Once() {
   static const io::MrclamDataset dataset = [] {
     auto read = io::readMrclamDataset(kDataset7.string(), [](const std::string& name) -> std::unique_ptr<std::istream> {
       if (name.find("_Measurement.dat") != std::string::npos) return std::make_unique<std::istringstream>("");
@@ -102,7 +102,7 @@ TEST_CASE("mrclamOdometrySamples and fitMrclamOdometryNoise on a small simulated
 
 TEST_CASE("Dataset 7: commands in time order with a few repeated times; the fitted noise and its NEES" *
           doctest::skip(!fs::exists(kDataset7))) {
-  const io::MrclamDataset& dataset = dataset7();
+  const io::MrclamDataset& dataset = readDataset7Once();
   const std::size_t repeated[] = {0, 4, 7, 7, 11};  // records at the time of the one before, robots 1 to 5
   for (std::size_t k = 0; k < dataset.robots.size(); ++k) {
     CAPTURE(k);

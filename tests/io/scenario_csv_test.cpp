@@ -14,7 +14,7 @@ namespace test = comap::test;
 namespace {
 
 template <typename Scalar>
-comap::Result<comap::Scenario<Scalar>, comap::io::ParseError> parse(const std::string& text) {
+comap::Result<comap::Scenario<Scalar>, comap::io::ParseError> parseScenario(const std::string& text) {
   std::istringstream in(text);
   return comap::io::readScenarioCsv<Scalar>(in, "s.csv");
 }
@@ -50,7 +50,7 @@ template <typename Scalar> void checkSame(const comap::Scenario<Scalar>& a, cons
 
 TEST_SUITE("io/scenario_csv") {
 TEST_CASE_TEMPLATE("a scenario file is read row by row", Scalar, float, double) {
-  const auto scenario = parse<Scalar>(
+  const auto scenario = parseScenario<Scalar>(
       "# a room\nType,ID,X,Y,Heading\n"
       "Wall, 0,0, 2,0\nWall,2,0,2,2\nWall,2,2,0,2\nWall,0,2,0,0\n\n"
       "KnownLandmark,68,1.11,2.0\nUnknownLandmark,7,0,0.5\nKnownLandmark,+9,1,1\n"
@@ -79,7 +79,7 @@ TEST_CASE_TEMPLATE("writing then reading gives the same scenario", Scalar, float
     scenario.robots.push_back({" odd \"name\", too ", {Scalar(0.1) / Scalar(3), Scalar(-1e-7), Scalar(-3.1)}});
     scenario.unknown.push_back({123456, {Scalar(2.0) / Scalar(3), Scalar(1e6)}, comap::kStudyMarkHeight<Scalar>});
     const std::string text = comap::io::scenarioCsvString(scenario);
-    const auto read = parse<Scalar>(text);
+    const auto read = parseScenario<Scalar>(text);
     REQUIRE(read);
     checkSame(scenario, *read);
     CHECK(comap::io::scenarioCsvString(*read) != "");
@@ -89,7 +89,7 @@ TEST_CASE_TEMPLATE("writing then reading gives the same scenario", Scalar, float
 TEST_CASE_TEMPLATE("bad scenario rows are reported at their file line and column", Scalar, float, double) {
   const std::string header = "Type,ID,X,Y,Heading\n";
   const auto errorFor = [&](const std::string& rows) {
-    const auto scenario = parse<Scalar>(header + rows);
+    const auto scenario = parseScenario<Scalar>(header + rows);
     REQUIRE_FALSE(scenario);
     return scenario.error();
   };
@@ -136,8 +136,8 @@ TEST_CASE_TEMPLATE("bad scenario rows are reported at their file line and column
   }
   SUBCASE("empty robot name") { CHECK(is(errorFor("Robot,,0,0,0\n"), comap::Error::kMalformedInput)); }
   SUBCASE("no header or a wrong one") {
-    CHECK(test::errorOf(parse<Scalar>("# only a comment\n")) == comap::Error::kEmptyInput);
-    CHECK(test::errorOf(parse<Scalar>("Wall,0,0,1,0\n")) == comap::Error::kMalformedInput);
+    CHECK(test::errorOf(parseScenario<Scalar>("# only a comment\n")) == comap::Error::kEmptyInput);
+    CHECK(test::errorOf(parseScenario<Scalar>("Wall,0,0,1,0\n")) == comap::Error::kMalformedInput);
   }
   SUBCASE("a missing file") {
     const auto missing = comap::io::readScenarioCsvFile<Scalar>("no/such/scenario.csv");

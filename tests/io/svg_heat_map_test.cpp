@@ -32,7 +32,7 @@ template <typename Scalar> comap::Grid2<Scalar> smallGrid() {
   return grid;
 }
 
-io::HeatMapOptions fixedOptions() {
+io::HeatMapOptions fixedHeatMapOptions() {
   io::HeatMapOptions options;
   options.pixels_per_metre = 100.0;
   options.margin_m = 0.0;
@@ -51,7 +51,7 @@ TEST_CASE_TEMPLATE("cellCentre is the middle of the cell, row 0 lowest", Scalar,
 }
 
 TEST_CASE_TEMPLATE("heatMapSvgString draws one coloured rectangle per cell, NaN grey", Scalar, float, double) {
-  const auto svg = io::heatMapSvgString(smallGrid<Scalar>(), io::HeatMapOverlay<Scalar>{}, fixedOptions());
+  const auto svg = io::heatMapSvgString(smallGrid<Scalar>(), io::HeatMapOverlay<Scalar>{}, fixedHeatMapOptions());
   REQUIRE(svg);
   CHECK(test::balancedTags(*svg));
   const auto elements = test::svgElements(*svg);
@@ -89,7 +89,7 @@ TEST_CASE_TEMPLATE("heatMapSvgString draws one coloured rectangle per cell, NaN 
 }
 
 TEST_CASE_TEMPLATE("a given colour range clamps the cells beyond it and says so", Scalar, float, double) {
-  io::HeatMapOptions options = fixedOptions();
+  io::HeatMapOptions options = fixedHeatMapOptions();
   options.colour_min = 1.0;
   options.colour_max = 2.0;
   options.value_decimals = 1;
@@ -105,7 +105,7 @@ TEST_CASE_TEMPLATE("a given colour range clamps the cells beyond it and says so"
 }
 
 TEST_CASE_TEMPLATE("one colour end set beyond the data collapses the range onto it", Scalar, float, double) {
-  io::HeatMapOptions options = fixedOptions();
+  io::HeatMapOptions options = fixedHeatMapOptions();
   options.colour_min = 10.0;  // above every value (0 to 4): every cell takes the one colour of a flat range
   const auto above = io::heatMapSvgString(smallGrid<Scalar>(), io::HeatMapOverlay<Scalar>{}, options);
   REQUIRE(above);
@@ -127,7 +127,7 @@ TEST_CASE_TEMPLATE("the overlay draws walls, landmarks and robots over the cells
   overlay.walls = {{comap::Vector2<Scalar>(Scalar(1), Scalar(2)), comap::Vector2<Scalar>(Scalar(2.5), Scalar(2))}};
   overlay.known_landmarks = {{68, comap::Vector2<Scalar>(Scalar(1.5), Scalar(3))}, {119, comap::Vector2<Scalar>(Scalar(2), Scalar(3))}};
   overlay.robots = {{"bluenao", comap::Pose2<Scalar>{Scalar(1.5), Scalar(2.2), Scalar(1.57)}}};
-  io::HeatMapOptions options = fixedOptions();
+  io::HeatMapOptions options = fixedHeatMapOptions();
   options.missing_label = "not localizable";
   const auto svg = io::heatMapSvgString(smallGrid<Scalar>(), overlay, options);
   REQUIRE(svg);
@@ -274,7 +274,7 @@ TEST_CASE_TEMPLATE("the cells tile the grid without gaps at any scale", Scalar, 
 TEST_CASE_TEMPLATE("the legend shows every kind of symbol drawn over the cells", Scalar, float, double) {
   io::HeatMapOverlay<Scalar> overlay;
   const auto legendTexts = [&]() {
-    const auto svg = io::heatMapSvgString(smallGrid<Scalar>(), overlay, fixedOptions());
+    const auto svg = io::heatMapSvgString(smallGrid<Scalar>(), overlay, fixedHeatMapOptions());
     REQUIRE(svg);
     return test::textsOfClass(test::elementsInGroup(*svg, "legend"), "legend-text");
   };
@@ -287,7 +287,7 @@ TEST_CASE_TEMPLATE("the legend shows every kind of symbol drawn over the cells",
   overlay.area = {comap::Vector2<Scalar>(Scalar(1), Scalar(2)), comap::Vector2<Scalar>(Scalar(2.5), Scalar(2)),
                   comap::Vector2<Scalar>(Scalar(2.5), Scalar(3))};
   CHECK(legendTexts() == std::vector<std::string>{"robot, heading", "known landmark", "unknown landmark", "wall", "area outline"});
-  const auto svg = io::heatMapSvgString(smallGrid<Scalar>(), overlay, fixedOptions());
+  const auto svg = io::heatMapSvgString(smallGrid<Scalar>(), overlay, fixedHeatMapOptions());
   REQUIRE(svg);
   const auto elements = test::svgElements(*svg);
   const auto legend = test::elementsInGroup(*svg, "legend");

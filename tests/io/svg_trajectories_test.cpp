@@ -22,8 +22,8 @@ namespace {
 using Point = comap::Vector2<double>;
 using Pixels = std::vector<std::pair<double, double>>;
 
-const double kNaN = std::numeric_limits<double>::quiet_NaN();
-const double kInf = std::numeric_limits<double>::infinity();
+const double kNotANumber = std::numeric_limits<double>::quiet_NaN();
+const double kInfinity = std::numeric_limits<double>::infinity();
 
 /// @brief Known 1-4 at the corners of a 2 x 1 m rectangle (origin bottom-left); mapped unknown 7
 /// at (0.5, 0.8) surveyed at (0.6, 0.8); unknown 8 surveyed at (1.5, 0.2), not mapped. "alpha"
@@ -35,7 +35,7 @@ io::TrajectorySvgScene twoRobots() {
   scene.mapped = {{7, Point(0.5, 0.8)}};
   scene.true_unknown = {{7, Point(0.6, 0.8)}, {8, Point(1.5, 0.2)}};
   scene.robots.push_back({"alpha", {Point(0, 0), Point(1, 0.5), Point(2, 1)}, {Point(0, 0.1), Point(1, 0.6), Point(2, 1)}});
-  scene.robots.push_back({"beta", {Point(2, 0), Point(1, 0.5), Point(kNaN, kNaN), Point(0.5, 1), Point(0, 1)}, {}});
+  scene.robots.push_back({"beta", {Point(2, 0), Point(1, 0.5), Point(kNotANumber, kNotANumber), Point(0.5, 1), Point(0, 1)}, {}});
   return scene;
 }
 
@@ -134,7 +134,7 @@ TEST_CASE("a NaN point splits a trajectory into two polylines") {
   CHECK(polylinesOf(svg, "true-trajectories", "beta").empty());
   SUBCASE("a NaN in one coordinate is a gap too, and leading or repeated NaNs make no empty polyline") {
     io::TrajectorySvgScene scene = twoRobots();
-    scene.robots[1].estimated = {Point(kNaN, 0), Point(2, 0), Point(1, kNaN), Point(kNaN, kNaN), Point(0, 1), Point(kNaN, 1)};
+    scene.robots[1].estimated = {Point(kNotANumber, 0), Point(2, 0), Point(1, kNotANumber), Point(kNotANumber, kNotANumber), Point(0, 1), Point(kNotANumber, 1)};
     const auto pieces = polylinesOf(render(scene), "estimated-trajectories", "beta");
     REQUIRE(pieces.size() == 2);
     CHECK(pieces[0] == Pixels{{296, 164}, {296, 164}});  // a lone point: a dot (round caps)
@@ -147,26 +147,26 @@ TEST_CASE("an infinite coordinate is kNonFiniteInput, anywhere") {
     CHECK(test::errorOf(io::trajectorySvgString(scene)) == comap::Error::kNonFiniteInput);
   };
   io::TrajectorySvgScene scene = twoRobots();
-  scene.robots[0].estimated[1].x() = kInf;
+  scene.robots[0].estimated[1].x() = kInfinity;
   check(scene);
   scene = twoRobots();
-  scene.robots[0].truth[2] = Point(kNaN, -kInf);
+  scene.robots[0].truth[2] = Point(kNotANumber, -kInfinity);
   check(scene);
   scene = twoRobots();
-  scene.known[0].second.y() = kInf;
+  scene.known[0].second.y() = kInfinity;
   check(scene);
   scene = twoRobots();
-  scene.mapped[0].second.x() = kNaN;  // a landmark has no gaps
+  scene.mapped[0].second.x() = kNotANumber;  // a landmark has no gaps
   check(scene);
   scene = twoRobots();
-  scene.true_unknown[1].second.y() = -kInf;
+  scene.true_unknown[1].second.y() = -kInfinity;
   check(scene);
 }
 
 TEST_CASE("nothing to draw is kEmptyInput") {
   CHECK(test::errorOf(io::trajectorySvgString({})) == comap::Error::kEmptyInput);
   io::TrajectorySvgScene scene;
-  scene.robots.push_back({"lost", {Point(kNaN, kNaN)}, {}});
+  scene.robots.push_back({"lost", {Point(kNotANumber, kNotANumber)}, {}});
   scene.robots.push_back({"idle", {}, {}});
   CHECK(test::errorOf(io::trajectorySvgString(scene)) == comap::Error::kEmptyInput);
   scene.known = {{1, Point(0, 0)}};
@@ -259,7 +259,7 @@ TEST_CASE("decimation drops points closer than the spacing to the last kept one 
   }
   SUBCASE("a robot standing still leaves its first and last point, and each stretch keeps its ends") {
     io::TrajectorySvgRobot robot{"still", std::vector<Point>(500, Point(1, 0.5)), {}};
-    robot.estimated.emplace_back(kNaN, kNaN);
+    robot.estimated.emplace_back(kNotANumber, kNotANumber);
     for (int i = 0; i <= 10; ++i) robot.estimated.emplace_back(0.0015 * i, 0.0);  // 0.15 px steps
     scene.robots.push_back(robot);
     const auto pieces = polylinesOf(render(scene), "estimated-trajectories", "still");

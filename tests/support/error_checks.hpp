@@ -8,6 +8,7 @@
 #include <comap/core/result.hpp>
 
 #include <ostream>
+#include <string>
 
 namespace comap::test {
 
@@ -28,6 +29,13 @@ template <typename R> ErrorOf errorOf(const R& result) {
 
 inline bool operator==(const ErrorOf& outcome, Error expected) {
   return !outcome.has_value && outcome.error == expected;
+}
+
+/// A failed Result's message through its error's toString (found by ADL: "file:line:column:
+/// message" for an io::ParseError), or "" when it holds a value.
+template <typename R> std::string messageOf(const R& result) {
+  if (result) return std::string();
+  return std::string(toString(result.error()));
 }
 
 inline std::ostream& operator<<(std::ostream& os, const ErrorOf& outcome) {

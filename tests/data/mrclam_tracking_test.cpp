@@ -9,11 +9,12 @@
 #include <utility>
 
 #include "support/error_checks.hpp"
+#include "support/shared_data.hpp"
 
 namespace {
 
-std::filesystem::path dataset7() { return std::filesystem::path(COMAP_SHARED_DATA_DIR) / "mrclam" / "Dataset7"; }
-bool noDataset7() { return !std::filesystem::exists(dataset7() / "Barcodes.dat"); }
+using comap::test::dataset7;
+using comap::test::noDataset7;
 
 comap::io::MrclamTracking track(const comap::io::MrclamDataset& dataset, comap::io::MrclamSplit split) {
   const auto options = comap::io::calibratedMrclamTrackOptions(dataset, split);
