@@ -302,7 +302,7 @@ TEST_CASE_TEMPLATE("odometryFromPoses: delta in the begin frame and Thrun's rot1
     const double var_rot = 0.0025 * 0.64 + 1e-6 * 2.0;  // rot1 = rot2 = 0
     const double var_trans = 0.0049 * 0.64 + 2e-6 * 2.0;
     CHECK(odometry->covariance(0, 0) == doctest::Approx(var_trans).epsilon(1e-5));
-    CHECK(odometry->covariance(1, 1) == doctest::Approx(0.64 * var_rot).epsilon(1e-5));
+    CHECK(odometry->covariance(1, 1) == doctest::Approx(0.64 * var_rot + 2e-6 * 2.0).epsilon(1e-5));  // + across
     CHECK(odometry->covariance(1, 2) == doctest::Approx(0.8 * var_rot).epsilon(1e-5));
     CHECK(odometry->covariance(2, 2) == doctest::Approx(2.0 * var_rot).epsilon(1e-5));
     CHECK(std::abs(odometry->covariance(0, 1)) < 1e-9);
@@ -313,6 +313,22 @@ TEST_CASE_TEMPLATE("odometryFromPoses: delta in the begin frame and Thrun's rot1
     CHECK(odometry->delta.heading == doctest::Approx(1.0).epsilon(1e-6));
     CHECK(odometry->covariance(2, 2) == doctest::Approx(0.01 * 1.0 + 2e-6).epsilon(1e-5));  // rot1 = 0, rot2 = 1
     CHECK(odometry->covariance(0, 0) == doctest::Approx(0.0004 + 2e-6).epsilon(1e-5));
+  }
+  SUBCASE("standing still: the floors alone, positive definite") {
+    const auto odometry = odometryFromPoses(Pose2<Scalar>{}, Pose2<Scalar>{}, 0.0, 10.0, noise);
+    REQUIRE(odometry);
+    CHECK(odometry->covariance(0, 0) == doctest::Approx(2e-5).epsilon(1e-5));
+    CHECK(odometry->covariance(1, 1) == doctest::Approx(2e-5).epsilon(1e-5));
+    CHECK(odometry->covariance(2, 2) == doctest::Approx(2e-5).epsilon(1e-5));  // rot1 and rot2 floors
+    CHECK(odometry->covariance.template cast<double>().llt().info() == Eigen::Success);
+  }
+  SUBCASE("millimetres of jitter backwards are not a half turn") {
+    const auto odometry = odometryFromPoses(Pose2<Scalar>{}, Pose2<Scalar>{Scalar(-0.004), Scalar(0.001), Scalar(0)},
+                                            0.0, 10.0, noise);
+    REQUIRE(odometry);
+    // rot1 = 0 below 1 cm: no alpha1 pi^2 = 0.099 rad^2 of heading variance.
+    CHECK(odometry->covariance(2, 2) < 1e-4);
+    CHECK(odometry->covariance(0, 0) < 1e-4);
   }
   SUBCASE("errors") {
     const Pose2<Scalar> pose{};

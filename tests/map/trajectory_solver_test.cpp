@@ -230,10 +230,18 @@ TEST_CASE_TEMPLATE("solveTrajectories: bad input is a named error", Scalar, floa
   increments[1].t_begin = 1.0;
   increments[1].t_end = 1.0;
   CHECK(comap::test::errorOf(comap::OdometryChain<Scalar>::make(increments)) == comap::Error::kTimeOrder);
+  // A covariance a solver cannot weigh (here the default zero) never enters a chain either.
+  increments[1].t_end = 2.0;
+  CHECK(comap::test::errorOf(comap::OdometryChain<Scalar>::make(increments)) == comap::Error::kInvalidCovariance);
+  increments[0].covariance = increments[1].covariance = comap::Matrix3<Scalar>::Identity() * Scalar(1e-4);
+  increments[1].covariance(0, 1) = Scalar(1e-5);  // not symmetric
+  CHECK(comap::test::errorOf(comap::OdometryChain<Scalar>::make(increments)) == comap::Error::kInvalidCovariance);
+  increments[1].covariance(0, 1) = Scalar(0);
   // A robot with odometry but no observation: reported not localized, the others solved.
   comap::RobotRun<Scalar> silent;
-  increments[1].t_end = 2.0;
-  silent.odometry = *comap::OdometryChain<Scalar>::make(increments);
+  const auto chain = comap::OdometryChain<Scalar>::make(increments);
+  REQUIRE(chain);
+  silent.odometry = *chain;
   problem.robots.push_back(silent);
   const auto solution = comap::solveTrajectories(problem);
   REQUIRE(solution);

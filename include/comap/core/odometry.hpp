@@ -237,9 +237,10 @@ Result<Odometry<Scalar>> integrateVelocityCommands(const std::vector<VelocityCom
 /// 2005, Sec. 5.4, Table 5.5): the increment as rot1, trans, rot2 with variances
 /// var(rot1) = alpha1 rot1^2 + alpha2 trans^2 + rotation_floor dt,
 /// var(trans) = alpha3 trans^2 + alpha4 (rot1^2 + rot2^2) + translation_floor dt,
-/// var(rot2) = alpha1 rot2^2 + alpha2 trans^2 + rotation_floor dt, independent. The alphas act on
-/// the increment (its sigma is proportional to the distance or angle); the floors grow with the
-/// elapsed time dt so that a robot standing still still has a positive definite covariance.
+/// var(rot2) = alpha1 rot2^2 + alpha2 trans^2 + rotation_floor dt, independent, and
+/// translation_floor dt across the direction of travel too. The alphas act on the increment (its
+/// sigma is proportional to the distance or angle); the floors grow with the elapsed time dt so
+/// that a robot standing still has a positive definite covariance, diag(tf dt, tf dt, 2 rf dt).
 template <typename Scalar> struct OdometryPoseNoise {
   static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
   Scalar alpha1 = Scalar(0.01);              ///< rotation from rotation [rad^2/rad^2]
@@ -260,9 +261,12 @@ template <typename Scalar> struct OdometryPoseNoise {
 
 /// @brief Odometry from two odometry poses (NAO's ALMotion.getRobotPosition(false), wheel
 /// odometry): delta = T_odom_begin^-1 T_odom_end; covariance J diag(var rot1, var trans, var rot2) J^T
-/// with rot1 = atan2(dy, dx), trans = |(dx, dy)|, rot2 = dheading - rot1 (Thrun et al. 2005, Table
-/// 5.5; rot1 = 0 when trans < 1e-9 m) and J = d(x, y, heading)/d(rot1, trans, rot2) =
-/// [-trans sin rot1, cos rot1, 0; trans cos rot1, sin rot1, 0; 1, 0, 1].
+/// + translation_floor dt n n^T, with rot1 = atan2(dy, dx), trans = |(dx, dy)|, rot2 = dheading -
+/// rot1 (Thrun et al. 2005, Table 5.5), J = d(x, y, heading)/d(rot1, trans, rot2) =
+/// [-trans sin rot1, cos rot1, 0; trans cos rot1, sin rot1, 0; 1, 0, 1] and n = (-sin rot1,
+/// cos rot1, 0) across the travel. Below 1 cm of travel rot1 = 0, as ROS amcl's odometry model
+/// does: the direction of so short a move is noise (a few millimetres of jitter backwards would
+/// otherwise read as a half turn, with the variance of one).
 /// @return kNonFiniteInput, kTimeOrder (t_end <= t_begin), kInvalidCovariance (a negative noise field)
 template <typename Scalar>
 Result<Odometry<Scalar>> odometryFromPoses(const Pose2<Scalar>& T_odom_begin, const Pose2<Scalar>& T_odom_end,
@@ -283,7 +287,7 @@ Result<Odometry<Scalar>> odometryFromPoses(const Pose2<Scalar>& T_odom_begin, co
   const Pose2<double> begin = T_odom_begin.template cast<double>();
   const Pose2<double> delta = begin.inverse() * T_odom_end.template cast<double>();
   const double trans = std::hypot(delta.x, delta.y);
-  const double rot1 = trans < 1e-9 ? 0.0 : std::atan2(delta.y, delta.x);
+  const double rot1 = trans < 0.01 ? 0.0 : std::atan2(delta.y, delta.x);
   const double rot2 = wrapAngle(delta.heading - rot1);
   const double dt = t_end - t_begin;
   const double var_rot1 = alphas[0] * rot1 * rot1 + alphas[1] * trans * trans + alphas[4] * dt;
@@ -291,8 +295,10 @@ Result<Odometry<Scalar>> odometryFromPoses(const Pose2<Scalar>& T_odom_begin, co
   const double var_rot2 = alphas[0] * rot2 * rot2 + alphas[1] * trans * trans + alphas[4] * dt;
   Eigen::Matrix3d jacobian;
   jacobian << -trans * std::sin(rot1), std::cos(rot1), 0.0, trans * std::cos(rot1), std::sin(rot1), 0.0, 1.0, 0.0, 1.0;
+  const Eigen::Vector3d across(-std::sin(rot1), std::cos(rot1), 0.0);
   const Eigen::Matrix3d covariance =
-      jacobian * Eigen::Vector3d(var_rot1, var_trans, var_rot2).asDiagonal() * jacobian.transpose();
+      jacobian * Eigen::Vector3d(var_rot1, var_trans, var_rot2).asDiagonal() * jacobian.transpose() +
+      alphas[5] * dt * across * across.transpose();
   Odometry<Scalar> odometry;
   odometry.t_begin = t_begin;
   odometry.t_end = t_end;

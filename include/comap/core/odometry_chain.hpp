@@ -10,6 +10,8 @@
 #include <comap/core/result.hpp>
 #include <comap/core/types.hpp>
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -76,7 +78,8 @@ template <typename Scalar> class OdometryChain {
 
   /// @brief A chain of @p increments in time order.
   /// @return kTimeOrder (an increment with t_end <= t_begin, or one that begins before the
-  /// previous ends), kNonFiniteInput (a NaN time, pose or covariance); nothing is reordered
+  /// previous ends), kNonFiniteInput (a NaN time, pose or covariance), kInvalidCovariance (a
+  /// covariance not symmetric positive definite: a solver could not weigh it); nothing is reordered
   static Result<OdometryChain> make(std::vector<Odometry<Scalar>> increments) {
     for (std::size_t k = 0; k < increments.size(); ++k) {
       const Odometry<Scalar>& o = increments[k];
@@ -85,6 +88,14 @@ template <typename Scalar> class OdometryChain {
       }
       if (!(o.t_end > o.t_begin)) return Error::kTimeOrder;
       if (k > 0 && o.t_begin < increments[k - 1].t_end) return Error::kTimeOrder;
+    }
+    for (const Odometry<Scalar>& o : increments) {
+      const Eigen::Matrix3d covariance = o.covariance.template cast<double>();
+      const double scale = covariance.cwiseAbs().maxCoeff();
+      if (!((covariance - covariance.transpose()).cwiseAbs().maxCoeff() <= 1e-6 * scale) ||
+          Eigen::LLT<Eigen::Matrix3d>(covariance).info() != Eigen::Success) {
+        return Error::kInvalidCovariance;
+      }
     }
     OdometryChain chain;
     chain.increments_ = std::move(increments);

@@ -97,6 +97,9 @@ template <typename Scalar> struct TrajectorySolution {
   Scalar cost = Scalar(0);
   int iterations = 0;
   bool converged = false;
+  /// kDegenerateGeometry when marginals were asked for but the information matrix is singular (a
+  /// variable the data do not determine): every covariance is then left zero.
+  Status marginals;
   int variables = 0;
   int observation_factors = 0, odometry_factors = 0, sighting_factors = 0;
 };

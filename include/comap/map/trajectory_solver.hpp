@@ -149,7 +149,9 @@ inline std::pair<double, double> huber(double squared, double scale) {
 /// gap it waits for the next fix. What it was before is reported (frames_before_fix), never guessed.
 /// The initial point is a forward pass: odometry prediction and gated Kalman updates by the known
 /// landmarks; unknown landmarks start at the median of their projections.
-/// @return checkTrajectoryProblem()'s errors, kNoConvergence when the sparse factorization fails
+/// @return checkTrajectoryProblem()'s errors, kNoConvergence when the sparse factorization fails,
+/// kInvalidCovariance for a composed odometry covariance that is not positive definite; singular
+/// marginals are reported in TrajectorySolution::marginals
 template <typename Scalar>
 Result<TrajectorySolution<Scalar>> solveTrajectories(const TrajectoryProblem<Scalar>& problem,
                                                      const TrajectoryOptions<Scalar>& options = {}) {
@@ -377,10 +379,13 @@ Result<TrajectorySolution<Scalar>> solveTrajectories(const TrajectoryProblem<Sca
     sightings.push_back({s.observer, s.target, a, b, s.p_robot.template cast<double>(), s.covariance.template cast<double>()});
   }
   // The odometry factors' whitening, fixed for the solve.
+  // OdometryChain::make() admits only positive definite increments, so a composed one that is not
+  // (rounding on a vanishing interval) is reported, never dropped.
   std::vector<std::vector<Eigen::Matrix3d>> odometry_roots(robots);
   for (std::size_t r = 0; r < robots; ++r) {
     for (const auto& keyframe : tracks[r]) {
       odometry_roots[r].push_back(keyframe.linked ? detail::informationSqrt3(keyframe.odometry.covariance) : Eigen::Matrix3d::Zero());
+      if (keyframe.linked && odometry_roots[r].back().isZero(0.0)) return Error::kInvalidCovariance;
     }
   }
 
@@ -565,7 +570,11 @@ Result<TrajectorySolution<Scalar>> solveTrajectories(const TrajectoryProblem<Sca
   if (options.marginals && variables > 0) {
     evaluate(x, true);
     hessian.setFromTriplets(triplets.begin(), triplets.end());
-    if (auto computed = sparseInverseOf(hessian)) inverse = std::make_unique<SparseInverse>(std::move(*computed));
+    if (auto computed = sparseInverseOf(hessian)) {
+      inverse = std::make_unique<SparseInverse>(std::move(*computed));
+    } else {
+      solution.marginals = Error::kDegenerateGeometry;
+    }
   }
   for (std::size_t r = 0; r < robots; ++r) {
     RobotTrajectory<Scalar>& out = solution.robots[r];
