@@ -184,6 +184,11 @@ comap_map_test(experiments_help PROGRAM comap-experiments EXIT 0 ARGS --help STD
                "localized,placed" STDERR_EMPTY)
 comap_map_test(experiments_bad_option PROGRAM comap-experiments EXIT 2 ARGS --bogus STDOUT_EMPTY
                STDERR_HAS "comap-experiments: unknown option '--bogus'")
+comap_map_test(experiments_walking PROGRAM comap-experiments EXIT 0 ARGS --walking --trials 10 --format csv
+               STDOUT_HAS "scenario,trials,stops,stops_missing,position_rmse_m,position_crlb_m,heading_rmse_rad,heading_crlb_rad,mean_nees,unknown_placed,unknown_missing,unknown_mean_m\n"
+                          "study experiment 1, walking" STDERR_EMPTY)
+comap_map_test(experiments_walking_with_scenario PROGRAM comap-experiments EXIT 2 ARGS --walking --scenario x.csv
+               STDOUT_EMPTY STDERR_HAS "--walking walks the study's room: it takes no --scenario")
 add_test(NAME comap_experiments_bad_scenario COMMAND comap-experiments --scenario no-such-file.csv)
 set_tests_properties(comap_experiments_bad_scenario PROPERTIES WILL_FAIL TRUE)
 

@@ -1,13 +1,15 @@
 // comap-experiments: the study's four experiments (or any scenario file) as Monte Carlo runs on
 // simulated Naomark sweeps, each trial's detections solved by the study's pairwise method and by
 // comap's maximum-likelihood and misread-proof solvers; the mean absolute errors are printed next
-// to what the study measured on real NAOs (its Table 8).
+// to what the study measured on real NAOs (its Table 8). --walking: a NAO that walks a route in
+// the study's room between its sweeps, tracked from odometry and sweeps, against its Cramer-Rao bound.
 #include "command_line.hpp"
 
 #include <comap/io/csv.hpp>
 #include <comap/io/scenario_csv.hpp>
 #include <comap/sim/experiment.hpp>
 #include <comap/sim/scenario.hpp>
+#include <comap/sim/walking_experiment.hpp>
 
 #include <cstdio>
 #include <exception>
@@ -25,6 +27,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: comap-experiments [--trials N] [--seed S] [--scenario FILE]... [--format table|csv]\n"
+    "       comap-experiments --walking [--trials N] [--seed S] [--format table|csv]\n"
     "\n"
     "Runs N simulated mapping trials (default 1000) of each scenario and prints the mean absolute\n"
     "errors of the study's pairwise solver and of comap's maximum-likelihood (ml) and misread-proof\n"
@@ -38,6 +41,13 @@ constexpr const char* kUsage =
     "                    scenario,method,trials,all_m,robot_position_m,robot_heading_rad,unknown_m,\n"
     "                    localized,placed (as in the table: robot poses and unknown marks the\n"
     "                    solver gave over all trials, out of how many, e.g. 40/40)\n"
+    "  --walking         a NAO walks 6 stops in experiment 1's room (turn, walk, turn at 0.1 m/s,\n"
+    "                    three sweeps at each stop, odometry drifting 7 % of the distance and 10 %\n"
+    "                    of each turn), tracked by the trajectory solver; its stops' RMSE against\n"
+    "                    their Cramer-Rao bound and the NEES (3 when the covariances are right).\n"
+    "                    CSV header scenario,trials,stops,stops_missing,position_rmse_m,\n"
+    "                    position_crlb_m,heading_rmse_rad,heading_crlb_rad,mean_nees,unknown_placed,\n"
+    "                    unknown_missing,unknown_mean_m\n"
     "  --help            this text\n"
     "\n"
     "Simulation: NAO V5 top camera, 0.155 m Naomarks, three head sweeps per robot, half a QVGA\n"
@@ -51,6 +61,7 @@ struct Arguments {
   unsigned seed = 1;
   std::vector<std::string> scenario_files;
   bool csv = false;
+  bool walking = false;
 };
 
 /// Parse the command line. @return the exit status to stop with (help printed, or a bad command
@@ -62,7 +73,11 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   app.add_option("--seed", arguments.seed);
   app.add_option("--scenario", arguments.scenario_files);
   app.add_option("--format", format)->check(CLI::IsMember({"table", "csv"}));
+  app.add_flag("--walking", arguments.walking);
   if (const auto stop = command_line.parse(argc, argv)) return stop;
+  if (arguments.walking && !arguments.scenario_files.empty()) {
+    return command_line.fail("--walking walks the study's room: it takes no --scenario");
+  }
   arguments.csv = format == "csv";
   return std::nullopt;
 }
@@ -96,12 +111,48 @@ bool stderrIsTerminal() {
 #endif
 }
 
+/// --walking: the walking NAO's Monte Carlo, printed as a table or one CSV row. @return the exit status
+int runWalking(const Arguments& arguments) {
+  const auto scenario = comap::sim::studyExperiment1<double>();
+  const auto route = comap::sim::studyWalkingRoute<double>();
+  comap::sim::WalkingExperimentOptions<double> options;
+  options.trials = arguments.trials;
+  options.seed = arguments.seed;
+  const auto errors = comap::sim::runWalkingExperiment(scenario, route, options);
+  if (!errors) {
+    std::fprintf(stderr, "comap-experiments: walking: %s\n", comap::toString(errors.error()));
+    return 2;
+  }
+  const auto& e = *errors;
+  if (arguments.csv) {
+    std::printf("scenario,trials,stops,stops_missing,position_rmse_m,position_crlb_m,heading_rmse_rad,heading_crlb_rad,"
+                "mean_nees,unknown_placed,unknown_missing,unknown_mean_m\n");
+    std::printf("%s,%d,%d,%d,%.6f,%.6f,%.6f,%.6f,%.4f,%d,%d,%.6f\n", comap::io::quoteCsvField(scenario.name + ", walking").c_str(),
+                e.trials, e.stops, e.stops_missing, e.position_rmse_m, e.position_crlb_m, e.heading_rmse_rad,
+                e.heading_crlb_rad, e.mean_nees, e.unknown_placed, e.unknown_missing, e.unknown_mean_m);
+    return 0;
+  }
+  std::printf("comap experiments, walking: %d trials, seed %u; a NAO walks %zu stops in %s's room, sweeping\n"
+              "three times at each; odometry read per leg drifts as OdometryPoseNoise::walkingNao(). Errors at the stops.\n\n",
+              e.trials, options.seed, route.size(), scenario.name.c_str());
+  std::printf("%-22s %10s %12s %8s\n", "", "RMSE", "Cramer-Rao", "ratio");
+  std::printf("%-22s %10.4f %12.4f %8.3f\n", "position (m)", e.position_rmse_m, e.position_crlb_m,
+              e.position_rmse_m / e.position_crlb_m);
+  std::printf("%-22s %10.4f %12.4f %8.3f\n", "heading (rad)", e.heading_rmse_rad, e.heading_crlb_rad,
+              e.heading_rmse_rad / e.heading_crlb_rad);
+  std::printf("%-22s %10.3f\n", "NEES (3: consistent)", e.mean_nees);
+  std::printf("stops localized %s; unknown marks placed %s, mean error %.4f m\n", countText(e.stops, e.stops_missing).c_str(),
+              countText(e.unknown_placed, e.unknown_missing).c_str(), e.unknown_mean_m);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) try {
   tools::CommandLine command_line("comap-experiments", kUsage);
   Arguments arguments;
   if (const auto stop = parseArguments(argc, argv, command_line, arguments)) return *stop;
+  if (arguments.walking) return runWalking(arguments);
   std::vector<Run> runs;
   if (arguments.scenario_files.empty()) {
     runs = {{comap::sim::studyExperiment1<double>(), 1}, {comap::sim::studyExperiment2<double>(), 2},
