@@ -33,39 +33,8 @@ add_test(NAME comap_usage_run COMMAND comap-usage)
 add_executable(comap-map comap_map.cpp)
 target_link_libraries(comap-map PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 
-# comap_map_test(<name> EXIT <code> ARGS <argument>... [PROGRAM <target, default comap-map>]
-#                [STDOUT <file>] [STDOUT_HAS <text>...]
-#                [STDERR_HAS <text>...] [STDERR_LACKS <text>...] [FILE <name> [FILE_SAME <file>] [FILE_HAS <text>...]]
-#                [NO_FILES <name or glob>...] [EXISTS <name>...] [SETUP <step>...] [IS_SYMLINK <name>...]
-#                [ROBOT_NEAR <NAME:X:Y:HEADING:MM:MRAD>] [STDOUT_EMPTY] [STDERR_EMPTY]): run comap-map on
-# the fixtures in data/tests and check what it did (comap_map_test.cmake, through cmake -P).
-function(comap_map_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 check "STDOUT_EMPTY;STDERR_EMPTY" "EXIT;STDOUT;FILE;FILE_SAME;PROGRAM;ROBOT_NEAR"
-                        "ARGS;STDOUT_HAS;STDERR_HAS;FILE_HAS;NO_FILES;STDERR_LACKS;EXISTS;SETUP;IS_SYMLINK")
-  if(NOT DEFINED check_PROGRAM)
-    set(check_PROGRAM comap-map)
-  endif()
-  set(definitions "-DPROGRAM=$<TARGET_FILE:${check_PROGRAM}>" "-DDATA=${CMAKE_CURRENT_SOURCE_DIR}/data/tests"
-                  "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/comap_map_tests/${name}" "-DEXIT=${check_EXIT}")
-  foreach(list ARGS STDOUT_HAS STDERR_HAS FILE_HAS NO_FILES STDERR_LACKS EXISTS SETUP IS_SYMLINK)
-    if(DEFINED check_${list})
-      list(JOIN check_${list} "|" joined)
-      list(APPEND definitions "-D${list}=${joined}")
-    endif()
-  endforeach()
-  foreach(single STDOUT FILE FILE_SAME ROBOT_NEAR)
-    if(DEFINED check_${single})
-      list(APPEND definitions "-D${single}=${check_${single}}")
-    endif()
-  endforeach()
-  foreach(flag STDOUT_EMPTY STDERR_EMPTY)
-    if(check_${flag})
-      list(APPEND definitions "-D${flag}=ON")
-    endif()
-  endforeach()
-  add_test(NAME comap_map_${name}
-           COMMAND "${CMAKE_COMMAND}" ${definitions} -P "${CMAKE_CURRENT_SOURCE_DIR}/comap_map_test.cmake")
-endfunction()
+# comap_map_test(): a tool run on the fixtures in data/tests, checked (comap_map_test_function.cmake).
+include("${CMAKE_CURRENT_SOURCE_DIR}/comap_map_test_function.cmake")
 
 set(two_robots --known known.csv --robot bluenao=blue.csv --robot orangenao=orange.csv)
 comap_map_test(two_robots_ml EXIT 0 ARGS ${two_robots} --solver ml STDOUT expected_map.csv
@@ -214,7 +183,7 @@ comap_map_test(plan_help PROGRAM comap-plan EXIT 0 ARGS --help STDOUT_HAS "usage
 comap_map_test(plan_bad_option PROGRAM comap-plan EXIT 2 ARGS --bogus STDOUT_EMPTY NO_FILES "*.svg"
                STDERR_HAS "comap-plan: unknown option '--bogus'" "Try 'comap-plan --help'.")
 
-# The MR.CLAM evaluation. Its run on Dataset 7 needs the shared data and is left out without it.
+# The MR.CLAM evaluation.
 add_executable(comap-mrclam comap_mrclam.cpp)
 target_link_libraries(comap-mrclam PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 set(bad_dataset "${CMAKE_CURRENT_SOURCE_DIR}/data/mrclam_malformed")
@@ -239,29 +208,7 @@ comap_map_test(mrclam_malformed_noise_source PROGRAM comap-mrclam EXIT 2
                STDERR_HAS "Robot2_Measurement.dat:6:")
 comap_map_test(mrclam_track_with_solver PROGRAM comap-mrclam EXIT 2 ARGS --track --dataset . --solver ml STDOUT_EMPTY
                STDERR_HAS "--track takes no --solver")
-set(dataset7 "${COMAP_SHARED_DATA_DIR}/mrclam/Dataset7")
-if(EXISTS "${dataset7}/Barcodes.dat")
-  # (`--track` over the whole of Dataset 7 is tested in an optimized build: tests/data.)
-  comap_map_test(mrclam_dataset7_csv PROGRAM comap-mrclam EXIT 0 ARGS --dataset "${dataset7}" --format csv
-                 --svg map.svg --map-csv map.csv FILE map.csv FILE_HAS "UnknownLandmark,7,"
-                 STDOUT_HAS "dataset,split,solver,snapshots,localized,pos_median_m,pos_p90_m,heading_median_deg,coverage95,map_mapped,map_unknown,map_mean_m,robot1_map_mean_m\nDataset7,A,robust,1093,"
-                 STDERR_HAS "comap-mrclam: wrote map.svg, map.csv\n")
-  # The map picture: coloured by robot with a legend, landmark ids, truth, the error panel; the
-  # snapshots' ellipses only with --ellipses (the default run is checked on standard output).
-  comap_map_test(mrclam_dataset7_svg_ellipses PROGRAM comap-mrclam EXIT 0 ARGS --dataset "${dataset7}" --svg map.svg
-                 --ellipses FILE map.svg FILE_HAS "class=\"covariance\"" "class=\"legend\"" ">robot1: " ">robot5: "
-                 "class=\"error-panel\"" "class=\"pose-error\"" ">robot, true pose</text>"
-                 STDERR_HAS "comap-mrclam: wrote map.svg\n")
-  add_test(NAME comap_mrclam_dataset7_svg_without_ellipses COMMAND comap-mrclam --dataset "${dataset7}" --svg -)
-  set_tests_properties(comap_mrclam_dataset7_svg_without_ellipses PROPERTIES
-                       PASS_REGULAR_EXPRESSION "class=\"error-panel\""
-                       FAIL_REGULAR_EXPRESSION "class=\"covariance\";% ellipse<;snapshots +2\\+ known;cannot ")
-  comap_map_test(mrclam_dataset7_noise_from PROGRAM comap-mrclam EXIT 0
-                 ARGS --dataset "${dataset7}" --noise-from "${dataset7}" --split B --solver ml --format csv
-                 STDOUT_HAS "\nDataset7,B,ml,1093," STDERR_EMPTY)
-  comap_map_test(mrclam_dataset7_calibrate PROGRAM comap-mrclam EXIT 0 ARGS --calibrate --dataset "${dataset7}"
-                 --svg noise.svg FILE noise.svg FILE_HAS "class=\"fit\"" STDOUT_HAS "range sigma")
-endif()
+# Its runs on the whole of MR.CLAM Dataset 7 are tested in an optimized build: tests/data.
 
 # The NAOqi example needs the SDK; examples/naoqi stops with a clear error when it is missing.
 if(COMAP_WITH_NAOQI)

@@ -5,35 +5,12 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <memory>
-#include <sstream>
 #include <string>
 #include <limits>
 #include <vector>
 
-namespace fs = std::filesystem;
 using namespace comap;
 
-namespace {
-
-const fs::path kDataset7 = fs::path(COMAP_SHARED_DATA_DIR) / "mrclam" / "Dataset7";
-
-/// Read once, without the measurement files (not needed here, and half the reading time).
-const io::MrclamDataset& readDataset7Once() {
-  static const io::MrclamDataset dataset = [] {
-    auto read = io::readMrclamDataset(kDataset7.string(), [](const std::string& name) -> std::unique_ptr<std::istream> {
-      if (name.find("_Measurement.dat") != std::string::npos) return std::make_unique<std::istringstream>("");
-      return std::make_unique<std::ifstream>(kDataset7 / name, std::ios::binary);
-    });
-    REQUIRE(read);
-    return *read;
-  }();
-  return dataset;
-}
-
-}  // namespace
 
 TEST_SUITE("io/mrclam_odometry") {
 
@@ -98,39 +75,6 @@ TEST_CASE("mrclamOdometrySamples and fitMrclamOdometryNoise on a small simulated
   CHECK(test::errorOf(io::mrclamOdometrySamples(dataset, 0.0)) == Error::kTimeOrder);
   CHECK(test::errorOf(io::fitMrclamOdometryNoise(dataset, -1.0)) == Error::kTimeOrder);
   CHECK(test::errorOf(io::fitMrclamOdometryNoise(io::MrclamDataset{}, 1.0)) == Error::kEmptyInput);
-}
-
-TEST_CASE("Dataset 7: commands in time order with a few repeated times; the fitted noise and its NEES" *
-          doctest::skip(!fs::exists(kDataset7))) {
-  const io::MrclamDataset& dataset = readDataset7Once();
-  const std::size_t repeated[] = {0, 4, 7, 7, 11};  // records at the time of the one before, robots 1 to 5
-  for (std::size_t k = 0; k < dataset.robots.size(); ++k) {
-    CAPTURE(k);
-    const auto commands = io::mrclamVelocityCommands(dataset.robots[k]);
-    REQUIRE(commands);
-    CHECK(checkVelocityCommands(*commands));
-    CHECK(dataset.robots[k].odometry.size() - commands->size() == repeated[k]);
-  }
-  const auto samples = io::mrclamOdometrySamples(dataset, 1.0);
-  REQUIRE(samples);
-  CHECK(samples->size() > 4000);
-  const auto fitted = fitOdometryNoise(*samples);
-  REQUIRE(fitted);
-  const auto nees = odometryNoiseNees(*samples, *fitted);
-  REQUIRE(nees);
-  // The errors are heavy-tailed (commands, not wheel odometry): the robust fit describes their core,
-  // so its median NEES is chi-square(3)'s (2.37) while the mean is the tail's.
-  std::vector<double> each;
-  for (const auto& sample : *samples) each.push_back(odometryNoiseNees(std::vector<OdometrySample<double>>{sample}, *fitted)->mean);
-  std::nth_element(each.begin(), each.begin() + static_cast<std::ptrdiff_t>(each.size() / 2), each.end());
-  const double median = each[each.size() / 2];
-  CAPTURE(nees->mean);
-  CHECK(median == doctest::Approx(2.37).epsilon(0.15));
-  CHECK(nees->mean > 3.0);
-  // The defaults are conservative for these robots: mean NEES 3 on the same windows.
-  const auto with_defaults = odometryNoiseNees(*samples, OdometryNoise<double>{});
-  REQUIRE(with_defaults);
-  CHECK(with_defaults->mean == doctest::Approx(3.0).epsilon(0.1));
 }
 
 }  // TEST_SUITE
