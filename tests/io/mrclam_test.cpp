@@ -31,8 +31,8 @@ struct ScratchDataset {
     for (int k = 1; k <= 5; ++k) {
       const std::string prefix = "Robot" + std::to_string(k) + "_";
       write(prefix + "Groundtruth.dat", "# Time [s]    x [m]    y [m]    orientation [rad]\n"
-                                        "1248446182.132 \t 2.21386730 \t 4.22891460 \t -1.76340000\n"
-                                        "1248446182.116 \t 2.21390910 \t 4.22886590 \t -1.76340000\n");
+                                        "1248446182.116 \t 2.21390910 \t 4.22886590 \t -1.76340000\n"
+                                        "1248446182.132 \t 2.21386730 \t 4.22891460 \t -1.76340000\n");
       write(prefix + "Measurement.dat", "# Time [s]    Subject #    range [m]    bearing [rad]\n"
                                         "1248446189.249 \t  72 \t  1.682 \t  0.032\n1248446189.249 \t  27 \t  2.5 \t  -0.1\n");
       write(prefix + "Odometry.dat", "# Time [s]    forward velocity [m/s]    angular velocity[rad/s]\n"
@@ -67,7 +67,7 @@ TEST_CASE("readMrclamDataset reads every file of a dataset folder") {
   const auto& robot = dataset->robots[4];
   CHECK(robot.subject == 5);
   REQUIRE(robot.groundtruth.size() == 2);
-  CHECK(robot.groundtruth[0].time == 1248446182.116);  // sorted by time
+  CHECK(robot.groundtruth[0].time == 1248446182.116);
   CHECK(robot.groundtruth[0].heading == -1.7634);
   REQUIRE(robot.measurements.size() == 2);
   CHECK(robot.measurements[0].barcode == 72);  // one camera frame: file order kept
@@ -102,6 +102,19 @@ TEST_CASE("readMrclamDataset names the file line and column of each problem") {
     CHECK((error.error == comap::Error::kMalformedInput));
     CHECK(comap::io::toString(error) ==
           scratch.file("Robot1_Groundtruth.dat") + ":1:1: a groundtruth line (time, x, y, heading) needs 4 fields, found 3");
+  }
+  SUBCASE("a record earlier than the one before it: reported, not sorted into place") {
+    const auto error = errorFor("Robot4_Odometry.dat", "# header\n1248446188.323 0.1 0\n1248446188.300 0.1 0\n");
+    CHECK((error.error == comap::Error::kTimeOrder));
+    CHECK(comap::io::toString(error) == scratch.file("Robot4_Odometry.dat") +
+                                            ":3:1: time 1248446188.300 is before the previous record's; the records must "
+                                            "be in time order");
+    // Equal times are one camera frame, in file order.
+    scratch.write("Robot4_Odometry.dat", "1248446188.323 0.1 0\n");
+    const auto same_time = errorFor("Robot4_Measurement.dat", "1248446189.249 72 1.6 0.03\n1248446189.249 27 2.5 -0.1\n"
+                                                              "1248446189.2 27 2.5 -0.1\n");
+    CHECK((same_time.error == comap::Error::kTimeOrder));
+    CHECK(same_time.line == 3);
   }
   SUBCASE("a non-finite number") {
     const auto error = errorFor("Landmark_Groundtruth.dat", "6 nan 1 0 0\n");

@@ -160,9 +160,11 @@ using MrclamFileOpener = std::function<std::unique_ptr<std::istream>(const std::
 /// errors name each file as @p folder / its name. A RobotK_Groundtruth.dat that @p open cannot
 /// open is absent (MrclamRobot::has_groundtruth false, no groundtruth): the robot is tracked and
 /// mapped but not scored; every other file is required. Assumes only the format: whitespace-separated
-/// numbers and `#` lines. Each robot's records are stably sorted by time.
+/// numbers and `#` lines, each file's records in time order (equal times are one camera frame, in
+/// file order); nothing is reordered.
 /// @return the dataset, or the first ParseError: kIoError (a file missing or unreadable),
-/// kMalformedInput (field count, not a number), kNonFiniteInput,
+/// kMalformedInput (field count, not a number), kNonFiniteInput, kTimeOrder (a record earlier
+/// than the one before it in its file),
 /// kInvalidId (a negative subject or barcode), kDuplicateId (a subject or barcode listed twice, a
 /// landmark surveyed twice)
 inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& folder, const MrclamFileOpener& open) {
@@ -199,6 +201,12 @@ inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& fo
         return {};
       });
   if (!landmarks) return landmarks.error();
+  // A record earlier than the one before it: reported where it is, never sorted into place.
+  const auto in_time_order = [](const CsvRow& row, double time, const auto& records) -> Result<void, ParseError> {
+    if (records.empty() || !(time < records.back().time)) return {};
+    return fieldError(row, 0, Error::kTimeOrder,
+                      "time " + row[0] + " is before the previous record's; the records must be in time order");
+  };
   for (int k = 1; k <= kMrclamRobots; ++k) {
     MrclamRobot robot;
     robot.subject = k;
@@ -213,6 +221,7 @@ inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& fo
                             [&](const CsvRow& row) -> Result<void, ParseError> {
                               const auto time = parseNumberField<double>(row, 0, "time");
                               if (!time) return time.error();
+                              if (auto order = in_time_order(row, *time, robot.groundtruth); !order) return order.error();
                               MrclamPose pose{*time};
                               double* values[3] = {&pose.x, &pose.y, &pose.heading};
                               const char* names[3] = {"x", "y", "heading"};
@@ -229,6 +238,7 @@ inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& fo
                              [&](const CsvRow& row) -> Result<void, ParseError> {
                                const auto time = parseNumberField<double>(row, 0, "time");
                                if (!time) return time.error();
+                               if (auto order = in_time_order(row, *time, robot.measurements); !order) return order.error();
                                const auto barcode = detail::parseSmallInteger(row, 1, "barcode");
                                if (!barcode) return barcode.error();
                                const auto range = parseNumberField<double>(row, 2, "range");
@@ -242,6 +252,7 @@ inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& fo
     auto odometry = read("Odometry.dat", 3, "an odometry line (time, v, w)", [&](const CsvRow& row) -> Result<void, ParseError> {
       const auto time = parseNumberField<double>(row, 0, "time");
       if (!time) return time.error();
+      if (auto order = in_time_order(row, *time, robot.odometry); !order) return order.error();
       const auto v = parseNumberField<double>(row, 1, "forward velocity");
       if (!v) return v.error();
       const auto w = parseNumberField<double>(row, 2, "angular velocity");
@@ -250,12 +261,6 @@ inline Result<MrclamDataset, ParseError> readMrclamDataset(const std::string& fo
       return {};
     });
     if (!odometry) return odometry.error();
-    // The files are in time order as published; nothing here relies on it, and a stable sort
-    // keeps the marks of one camera frame (one timestamp) in file order.
-    const auto by_time = [](const auto& a, const auto& b) { return a.time < b.time; };
-    std::stable_sort(robot.groundtruth.begin(), robot.groundtruth.end(), by_time);
-    std::stable_sort(robot.measurements.begin(), robot.measurements.end(), by_time);
-    std::stable_sort(robot.odometry.begin(), robot.odometry.end(), by_time);
     dataset.robots.push_back(std::move(robot));
   }
   return dataset;
