@@ -63,7 +63,12 @@ TEST_CASE("solveTrajectories: a robot driving a circle among 4 known marks is sm
   CHECK(solution->converged);
   const auto& robot = solution->robots[0];
   REQUIRE(robot.status);
-  CHECK(robot.frames_before_fix >= 0);
+  // Every frame is counted once: before the first fix, used, or after an odometry gap (none here).
+  CHECK(robot.frames_unlinked == 0);
+  CHECK(robot.frames_before_fix + robot.frames_used == static_cast<int>(run.frames.size()));
+  REQUIRE(robot.frames_before_fix < static_cast<int>(run.frames.size()));
+  CHECK(robot.first_fix_time == run.frames[static_cast<std::size_t>(robot.frames_before_fix)].time);
+  CHECK(robot.frames_before_fix < 3);  // 2 known marks are in view within the first second
   double squared = 0.0, nees_sum = 0.0;
   int count = 0;
   for (const auto& keyframe : robot.keyframes) {
