@@ -29,6 +29,7 @@ constexpr comap::Error kAllErrors[] = {
     comap::Error::kInvalidPolygon,
     comap::Error::kBearingOutOfRange,
     comap::Error::kTimeOrder,
+    comap::Error::kTooOld,
 };
 
 /// An error type other than comap::Error, as a parser's.

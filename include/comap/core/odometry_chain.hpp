@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -81,25 +82,35 @@ template <typename Scalar> class OdometryChain {
   /// previous ends), kNonFiniteInput (a NaN time, pose or covariance), kInvalidCovariance (a
   /// covariance not symmetric positive definite: a solver could not weigh it); nothing is reordered
   static Result<OdometryChain> make(std::vector<Odometry<Scalar>> increments) {
+    // Every time first, then every covariance: a chain's errors come in that order.
     for (std::size_t k = 0; k < increments.size(); ++k) {
-      const Odometry<Scalar>& o = increments[k];
-      if (!std::isfinite(o.t_begin) || !std::isfinite(o.t_end) || !o.delta.isFinite() || !o.covariance.allFinite()) {
-        return Error::kNonFiniteInput;
-      }
-      if (!(o.t_end > o.t_begin)) return Error::kTimeOrder;
-      if (k > 0 && o.t_begin < increments[k - 1].t_end) return Error::kTimeOrder;
+      if (const Status valid = checkTiming(increments[k], k > 0 ? &increments[k - 1] : nullptr); !valid) return valid.error();
     }
     for (const Odometry<Scalar>& o : increments) {
-      const Eigen::Matrix3d covariance = o.covariance.template cast<double>();
-      const double scale = covariance.cwiseAbs().maxCoeff();
-      if (!((covariance - covariance.transpose()).cwiseAbs().maxCoeff() <= 1e-6 * scale) ||
-          Eigen::LLT<Eigen::Matrix3d>(covariance).info() != Eigen::Success) {
-        return Error::kInvalidCovariance;
-      }
+      if (const Status valid = checkCovariance(o); !valid) return valid.error();
     }
     OdometryChain chain;
     chain.increments_ = std::move(increments);
     return chain;
+  }
+
+  /// @brief Appends @p increment after the last one (online use: odometry as it arrives).
+  /// @return make()'s errors for it (kTimeOrder: it begins before the last one ends); the chain
+  /// is unchanged on error
+  Status append(const Odometry<Scalar>& increment) {
+    if (const Status valid = checkTiming(increment, increments_.empty() ? nullptr : &increments_.back()); !valid) return valid;
+    if (const Status valid = checkCovariance(increment); !valid) return valid;
+    increments_.push_back(increment);
+    return {};
+  }
+
+  /// @brief Forgets the increments that end at or before @p time, so that an online chain keeps
+  /// a bounded past; in batches (once they are 64 or more and half the chain), amortized O(1).
+  void dropBefore(double time) {
+    const auto end = std::lower_bound(increments_.begin(), increments_.end(), time,
+                                      [](const Odometry<Scalar>& o, double t) { return o.t_end <= t; });
+    const auto count = static_cast<std::size_t>(end - increments_.begin());
+    if (count >= 64 && 2 * count >= increments_.size()) increments_.erase(increments_.begin(), end);
   }
 
   const std::vector<Odometry<Scalar>>& increments() const { return increments_; }
@@ -156,7 +167,31 @@ template <typename Scalar> class OdometryChain {
     return total;
   }
 
+  /// The end of the last increment (NaN for an empty chain) [s].
+  double endTime() const { return increments_.empty() ? std::numeric_limits<double>::quiet_NaN() : increments_.back().t_end; }
+
  private:
+  /// kNonFiniteInput, kTimeOrder (t_end <= t_begin, or beginning before @p previous ends).
+  static Status checkTiming(const Odometry<Scalar>& o, const Odometry<Scalar>* previous) {
+    if (!std::isfinite(o.t_begin) || !std::isfinite(o.t_end) || !o.delta.isFinite() || !o.covariance.allFinite()) {
+      return Error::kNonFiniteInput;
+    }
+    if (!(o.t_end > o.t_begin)) return Error::kTimeOrder;
+    if (previous != nullptr && o.t_begin < previous->t_end) return Error::kTimeOrder;
+    return {};
+  }
+
+  /// kInvalidCovariance: not symmetric positive definite (a solver could not weigh it).
+  static Status checkCovariance(const Odometry<Scalar>& o) {
+    const Eigen::Matrix3d covariance = o.covariance.template cast<double>();
+    const double scale = covariance.cwiseAbs().maxCoeff();
+    if (!((covariance - covariance.transpose()).cwiseAbs().maxCoeff() <= 1e-6 * scale) ||
+        Eigen::LLT<Eigen::Matrix3d>(covariance).info() != Eigen::Success) {
+      return Error::kInvalidCovariance;
+    }
+    return {};
+  }
+
   /// The first increment that ends after @p t (or at it, when it is the chain's last time).
   std::size_t first(double t) const {
     const auto found = std::lower_bound(increments_.begin(), increments_.end(), t,

@@ -38,6 +38,7 @@ enum class Error {
   kInvalidPolygon,        ///< a polygon with fewer than 3 vertices, zero area, repeated vertices or self-intersections
   kBearingOutOfRange,     ///< a bearing outside [-pi, pi] rad: most likely given in degrees
   kTimeOrder,             ///< timestamps going backwards, or a time interval that is zero or negative
+  kTooOld,                ///< a measurement older than an online estimator's window (its lag): already marginalized
 };
 
 /// @return a short English description of @p error, naming the problem.
@@ -67,6 +68,7 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kInvalidPolygon: return "polygon needs 3 or more distinct vertices, non-zero area and no self-intersection";
     case Error::kBearingOutOfRange: return "bearing outside [-pi, pi] rad (given in degrees? comap takes radians)";
     case Error::kTimeOrder: return "timestamps out of order, or a time interval that is not positive";
+    case Error::kTooOld: return "measurement older than the estimator's lag: its time was already marginalized";
   }
   return "unknown error";
 }

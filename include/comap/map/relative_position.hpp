@@ -18,6 +18,8 @@ template <typename Scalar> struct RelativePosition {
   Scalar distance = Scalar(0);                           ///< |p_robot| [m]
   Scalar bearing = Scalar(0);                            ///< atan2(left, ahead) [rad], (-pi, pi], > 0 to the left
   Vector2<Scalar> map_offset = Vector2<Scalar>::Zero();  ///< p_map - robot position, along the map axes [m]
+  /// Covariance of p_robot when the estimator gives one (FixedLagSmoother::whereIs()), else zero.
+  Matrix2<Scalar> covariance = Matrix2<Scalar>::Zero();
 };
 
 /// @brief p_robot = T_map_robot^-1 p_map, with distance, bearing and the map-axis offset.
