@@ -13,6 +13,7 @@
 #include <comap/core/transform_chain.hpp>
 #include <comap/io/known_landmarks_csv.hpp>
 #include <comap/io/svg_heat_map.hpp>
+#include <comap/map/fixed_lag_smoother.hpp>
 #include <comap/map/map_solver.hpp>
 
 #include "support/error_checks.hpp"
@@ -180,6 +181,12 @@ template <typename Scalar> std::map<comap::Error, std::function<test::ErrorOf()>
   t[Error::kBearingOutOfRange] = [=] { return test::errorOf(comap::checkRangeBearing(Scalar(2), Scalar(45))); };
   t[Error::kTimeOrder] = [] {
     return test::errorOf(comap::checkVelocityCommands({{1.0, Scalar(0.1), Scalar(0)}, {0.5, Scalar(0.1), Scalar(0)}}));
+  };
+  t[Error::kTooOld] = [] {
+    auto smoother = *comap::FixedLagSmoother<Scalar>::make(comap::KnownLandmarks<Scalar>{}, {"a"});
+    comap::Odometry<Scalar> step{0.0, 5.0, comap::Pose2<Scalar>{}, comap::Matrix3<Scalar>::Identity()};
+    (void)smoother.addOdometry("a", step);
+    return test::errorOf(smoother.addFrame("a", comap::ObservationFrame<Scalar>{1.0, {}}));
   };
   return t;
 }
