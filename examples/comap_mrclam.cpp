@@ -72,6 +72,11 @@ Options:
                    A folder without RobotK_Groundtruth.dat is tracked and mapped, its robots
                    unscored (it needs --noise-from). --svg draws the estimated and true
                    trajectories over the map
+  --online         with --track, also replay the run in time order through the online
+                   fixed-lag smoother (method online): each 10 Hz sample scored with the
+                   estimate it had at that time; its time per update (median, p99) and what
+                   it held are printed on stderr
+  --lag S          the online smoother's lag [s] (default 2)
   --calibrate      print the noise model fitted on --dataset and stop
   -h, --help       print this help and exit
 
@@ -91,6 +96,8 @@ struct Arguments {
   bool calibrate = false;
   bool ellipses = false;
   bool track = false;
+  bool online = false;
+  double lag = 2.0;
 };
 
 /// Parse the command line. @return the exit status to stop with (help printed, or a bad command
@@ -111,11 +118,15 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   app.add_option("--map-csv", arguments.map_csv);
   app.add_flag("--calibrate", arguments.calibrate);
   app.add_flag("--track", arguments.track);
+  app.add_flag("--online", arguments.online);
+  app.add_option("--lag", arguments.lag);
   if (const auto stop = command_line.parse(argc, argv)) return stop;
   if (arguments.track && (app.count("--solver") > 0 || joint || arguments.calibrate || arguments.ellipses ||
                           !arguments.map_csv.empty())) {
     return command_line.fail("--track takes no --solver, --joint, --calibrate, --ellipses or --map-csv");
   }
+  if ((arguments.online || app.count("--lag") > 0) && !arguments.track) return command_line.fail("--online and --lag go with --track");
+  if (!(arguments.lag > 0.0) || !std::isfinite(arguments.lag)) return command_line.fail("--lag must be a positive number of seconds");
   if (app.count("--split") > 0) {
     if (split == "A" || split == "a") {
       arguments.splits = {comap::io::MrclamSplit::kA};
@@ -420,12 +431,27 @@ int main(int argc, char** argv) try {
           complain(comap::io::toString(options.error()) + (calibration ? "" : " (a dataset without groundtruth needs --noise-from)"));
           return kExitBadInput;
         }
-        auto tracking = comap::io::trackMrclam(dataset, *options);
+        comap::io::MrclamTrackOptions track_options = *options;
+        track_options.online = arguments.online;
+        track_options.online_lag = arguments.lag;
+        auto tracking = comap::io::trackMrclam(dataset, track_options);
         if (!tracking) {
           complain(comap::io::toString(tracking.error()));
           return kExitBadInput;
         }
         for (const auto& score : tracking->scores) rows.push_back({datasetName(dataset.folder), split, score});
+        if (arguments.online) {
+          const auto& cost = tracking->online;
+          const auto& held = cost.statistics;
+          std::fprintf(stderr,
+                       "online %s split %s: %ld updates, per update median %.1f us, p99 %.1f us, max %.1f us; "
+                       "frames and sightings (%ld) median %.1f us, p99 %.1f us; held at the end: %zu keyframes, "
+                       "%zu prior variables, %zu landmarks, %zu odometry increments (%.0f KiB), %ld marginalizations\n",
+                       datasetName(dataset.folder).c_str(), splitName(split), cost.updates,
+                       cost.median_us, cost.p99_us, cost.max_us, cost.frame_updates, cost.frame_median_us, cost.frame_p99_us,
+                       held.window_keyframes, held.prior_variables, held.landmarks, held.odometry_held, double(held.bytes) / 1024.0,
+                       held.marginalizations);
+        }
         if (!first) first = std::move(*tracking);
       }
     }

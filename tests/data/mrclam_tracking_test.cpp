@@ -2,11 +2,15 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "support/error_checks.hpp"
 #include "support/shared_data.hpp"
@@ -16,12 +20,13 @@ namespace {
 using comap::test::dataset7;
 using comap::test::noDataset7;
 
-comap::io::MrclamTracking track(const comap::io::MrclamDataset& dataset, comap::io::MrclamSplit split) {
-  const auto options = comap::io::calibratedMrclamTrackOptions(dataset, split);
+comap::io::MrclamTracking track(const comap::io::MrclamDataset& dataset, comap::io::MrclamSplit split, bool online = false) {
+  auto options = comap::io::calibratedMrclamTrackOptions(dataset, split);
   REQUIRE(options);
+  options->online = online;
   auto tracking = comap::io::trackMrclam(dataset, *options);
   REQUIRE(tracking);
-  REQUIRE(tracking->scores.size() == 2);
+  REQUIRE(tracking->scores.size() == (online ? 3u : 2u));
   for (const auto& score : tracking->scores) {
     MESSAGE(score.method << ": robots " << score.robots << ", samples " << score.samples << ", localized "
                          << score.localized_fraction << ", before fix " << score.before_fix_fraction << ", rmse "
@@ -35,13 +40,14 @@ comap::io::MrclamTracking track(const comap::io::MrclamDataset& dataset, comap::
 }  // namespace
 
 TEST_SUITE("mrclam tracking") {
-TEST_CASE("trackMrclam: Dataset 7 split A, every robot over the whole run, batch against the EKF baseline" *
+TEST_CASE("trackMrclam: Dataset 7 split A, every robot over the whole run, batch and online against the EKF baseline" *
           doctest::skip(noDataset7())) {
   const auto dataset = comap::io::readMrclamDataset(dataset7().string());
   REQUIRE(dataset);
-  const auto tracking = track(*dataset, comap::io::MrclamSplit::kA);
+  const auto tracking = track(*dataset, comap::io::MrclamSplit::kA, true);
   const auto& batch = tracking.scores[0];
-  const auto& ekf = tracking.scores[1];
+  const auto& online = tracking.scores[1];
+  const auto& ekf = tracking.scores[2];
   CHECK(batch.method == "batch");
   CHECK(batch.robots == 5);
   CHECK(batch.localized_fraction >= 0.95);
@@ -61,6 +67,97 @@ TEST_CASE("trackMrclam: Dataset 7 split A, every robot over the whole run, batch
   // (calibrateMrclamErrorCorrelation, mrclamOdometryRepeats). Measured 0.933.
   CHECK(batch.coverage95 >= 0.90);
   CHECK(batch.coverage95 <= 0.98);
+  // Online: each sample scored with the fixed-lag smoother's estimate at its time (measured median
+  // 0.067 m, RMSE 0.112 m, heading 1.24 deg, coverage 0.932, map 0.023 m).
+  CHECK(online.method == "online");
+  CHECK(online.localized_fraction >= 0.95);
+  CHECK(online.pos_median <= 0.10);
+  CHECK(online.pos_rmse <= 0.16);
+  CHECK(online.heading_median_deg <= 2.0);
+  CHECK(online.coverage95 >= 0.88);
+  CHECK(online.coverage95 <= 0.98);
+  CHECK(online.map_mapped == 10);
+  CHECK(online.map_mean <= 0.030);
+  CHECK(online.pos_median <= 0.5 * ekf.pos_median);
+  // Above 1.3 times the batch median (1.46): see the next test, no causal estimate of this model gets there.
+  CHECK(online.pos_median <= 1.6 * batch.pos_median);
+  const auto& cost = tracking.online;
+  MESSAGE("online: " << cost.updates << " updates, median " << cost.median_us << " us, p99 " << cost.p99_us << " us");
+  CHECK(cost.updates > 300000);
+  CHECK(cost.statistics.pending == 0);
+  CHECK(cost.statistics.window_keyframes < 100);  // bounded by the lag, not the run
+}
+
+TEST_CASE("FixedLagSmoother on Dataset 7: as good as the best causal estimate, the batch solved on the data up to each time" *
+          doctest::skip(noDataset7())) {
+  // solveTrajectories() on the prefix up to t, read at t, is the full-information estimate of the
+  // same model from the same data: the best any causal estimator of it can do. On 12 times (seed
+  // 7) x 5 robots the online smoother is as close to the truth as it, both farther than the batch
+  // (which sees the future).
+  const auto dataset = comap::io::readMrclamDataset(dataset7().string());
+  REQUIRE(dataset);
+  const auto options = comap::io::calibratedMrclamTrackOptions(*dataset, comap::io::MrclamSplit::kA);
+  REQUIRE(options);
+  auto problem = comap::io::mrclamTrajectoryProblem(*dataset, options->split, options->noise, options->odometry_noise);
+  REQUIRE(problem);
+  const auto& full = problem->problem;
+  std::vector<std::string> names;
+  for (std::size_t r = 0; r < full.robots.size(); ++r) names.push_back(std::to_string(r));
+  comap::FixedLagOptions<double> online_options;
+  online_options.trajectory = options->solver;
+  auto smoother = *comap::FixedLagSmoother<double>::make(full.known, names, online_options);
+  auto solver = options->solver;
+  solver.marginals = false;
+  const auto batch = comap::solveTrajectories(full, solver);
+  REQUIRE(batch);
+  const auto events = comap::trajectoryEvents(full);
+  std::mt19937 rng(7);
+  const double start = dataset->robots[0].groundtruth.front().time + 60.0;
+  std::vector<double> times;
+  for (int i = 0; i < 12; ++i) times.push_back(std::uniform_real_distribution<double>(start, start + 780.0)(rng));
+  std::sort(times.begin(), times.end());
+  std::vector<double> online_errors, causal_errors, batch_errors;
+  std::size_t next = 0;
+  for (const double t : times) {
+    for (; next < events.size() && events[next].time <= t; ++next) REQUIRE(comap::feedEvent(smoother, full, events[next], names));
+    comap::TrajectoryProblem<double> prefix;
+    prefix.known = full.known;
+    for (const auto& run : full.robots) {
+      comap::RobotRun<double> cut;
+      for (const auto& frame : run.frames) {
+        if (frame.time <= t) cut.frames.push_back(frame);
+      }
+      std::vector<comap::Odometry<double>> increments;
+      for (const auto& o : run.odometry.increments()) {
+        if (o.t_end <= t) increments.push_back(o);
+      }
+      cut.odometry = *comap::OdometryChain<double>::make(increments);
+      prefix.robots.push_back(std::move(cut));
+    }
+    for (const auto& sighting : full.sightings) {
+      if (sighting.time <= t) prefix.sightings.push_back(sighting);
+    }
+    const auto causal = comap::solveTrajectories(prefix, solver);
+    REQUIRE(causal);
+    for (std::size_t r = 0; r < names.size(); ++r) {
+      const auto truth = comap::io::interpolateGroundtruth(dataset->robots[r].groundtruth, t, 0.25);
+      const auto a = smoother.poseAt(names[r], t);
+      const auto c = comap::poseAt(causal->robots[r], prefix.robots[r].odometry, std::min(t, prefix.robots[r].odometry.endTime()));
+      const auto b = comap::poseAt(batch->robots[r], full.robots[r].odometry, t);
+      if (!truth || !a || !c || !b) continue;
+      online_errors.push_back(std::hypot(a->T_map_robot.x - truth->x, a->T_map_robot.y - truth->y));
+      causal_errors.push_back(std::hypot(c->T_map_robot.x - truth->x, c->T_map_robot.y - truth->y));
+      batch_errors.push_back(std::hypot(b->T_map_robot.x - truth->x, b->T_map_robot.y - truth->y));
+    }
+  }
+  const double online_median = comap::io::detail::quantileOf(online_errors, 0.5);
+  const double causal_median = comap::io::detail::quantileOf(causal_errors, 0.5);
+  const double batch_median = comap::io::detail::quantileOf(batch_errors, 0.5);
+  MESSAGE(online_errors.size() << " samples: online median " << online_median << ", causal batch " << causal_median << ", batch "
+                               << batch_median);
+  CHECK(online_errors.size() >= 50);
+  CHECK(online_median <= 1.1 * causal_median);  // measured 0.0563 against 0.0560
+  CHECK(causal_median > batch_median);           // the future helps: 0.0470
 }
 
 TEST_CASE("trackMrclam: Dataset 7 split A with every error taken as white, the ellipses too small" * doctest::skip(noDataset7())) {

@@ -9,11 +9,14 @@
 #include <comap/io/mrclam_evaluation.hpp>
 #include <comap/io/mrclam_odometry.hpp>
 #include <comap/map/ekf_localizer.hpp>
+#include <comap/map/fixed_lag_smoother.hpp>
 #include <comap/map/trajectory_solver.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <map>
 #include <string>
 #include <utility>
@@ -239,6 +242,8 @@ struct MrclamTrackOptions {
   double grid = 0.1;                       ///< scoring interval [s]
   double max_groundtruth_gap = 0.25;       ///< no sample across a longer groundtruth gap [s]
   bool ekf = true;                         ///< also run the per-robot EKF baseline
+  bool online = false;                     ///< also replay the run through FixedLagSmoother (method `online`)
+  double online_lag = 2.0;                 ///< its lag [s]
 };
 
 /// @brief MrclamTrackOptions for @p split with every noise model fitted on @p calibration (the
@@ -276,11 +281,23 @@ inline Result<MrclamTrackOptions, ParseError> calibratedMrclamTrackOptions(const
   return options;
 }
 
-/// What trackMrclam() produced: the solution, and the scores (comap's, then the EKF's).
+/// The cost of an online replay (trackMrclam() with options.online), measured on this run's
+/// machine: the add calls only, not the queries that score each sample.
+struct MrclamOnlineCost {
+  long updates = 0;                  ///< addOdometry, addFrame and addSighting calls
+  long frame_updates = 0;            ///< of which frames and sightings
+  double median_us = 0.0, p99_us = 0.0, max_us = 0.0;  ///< per update [us]
+  double frame_median_us = 0.0, frame_p99_us = 0.0;    ///< per frame or sighting update [us]
+  FixedLagStatistics statistics;     ///< what the smoother held at the end
+};
+
+/// What trackMrclam() produced: the solution, and the scores (comap's, then the online
+/// smoother's when asked for, then the EKF's).
 struct MrclamTracking {
   MrclamTrajectoryProblem problem;
   TrajectorySolution<double> solution;
   std::vector<MrclamTrackScore> scores;
+  MrclamOnlineCost online;
 };
 
 namespace detail {
@@ -325,6 +342,62 @@ inline std::vector<double> gridTimes(const std::vector<MrclamPose>& groundtruth,
   return times;
 }
 
+
+}  // namespace detail
+
+namespace detail {
+
+/// The online replay of trackMrclam(): every measurement fed in the order it becomes available,
+/// each (time, robot) of @p samples scored by poseAt() once everything up to its time was fed.
+/// @return the final map, or the first update the smoother refused (an input error)
+inline Result<std::vector<JointLandmark<double>>, ParseError> replayOnline(const MrclamDataset& dataset, const TrajectoryProblem<double>& problem,
+                                                                    const MrclamTrackOptions& options,
+                                                                    std::vector<std::pair<double, std::size_t>> samples, TrackScorer& scorer,
+                                                                    MrclamOnlineCost& cost) {
+  std::vector<std::string> names;
+  for (std::size_t r = 0; r < problem.robots.size(); ++r) names.push_back(std::to_string(r));
+  FixedLagOptions<double> online;
+  online.trajectory = options.solver;
+  online.lag = options.online_lag;
+  auto smoother = FixedLagSmoother<double>::make(problem.known, names, online);
+  if (!smoother) return ParseError{smoother.error(), dataset.folder, 0, 0, std::string("online: ") + toString(smoother.error())};
+  const std::vector<TrajectoryEvent> events = trajectoryEvents(problem);
+  std::sort(samples.begin(), samples.end());
+  std::vector<double> all, frames;
+  all.reserve(events.size());
+  std::size_t next = 0;
+  const auto feed_until = [&](double time) -> Status {
+    for (; next < events.size() && events[next].time <= time; ++next) {
+      const auto start = std::chrono::steady_clock::now();
+      const Status fed = feedEvent(*smoother, problem, events[next], names);
+      const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+      if (!fed) return fed;
+      all.push_back(us);
+      if (events[next].kind != TrajectoryEvent::kOdometry) frames.push_back(us);
+    }
+    return {};
+  };
+  for (const auto& [time, robot] : samples) {
+    if (const Status fed = feed_until(time); !fed) {
+      return ParseError{fed.error(), dataset.folder, 0, 0, std::string("online: ") + toString(fed.error())};
+    }
+    const auto estimate = smoother->poseAt(names[robot], time);
+    if (estimate) scorer.add(*estimate, *interpolateGroundtruth(dataset.robots[robot].groundtruth, time, options.max_groundtruth_gap));
+  }
+  if (const Status fed = feed_until(std::numeric_limits<double>::infinity()); !fed) {
+    return ParseError{fed.error(), dataset.folder, 0, 0, std::string("online: ") + toString(fed.error())};
+  }
+  cost.updates = static_cast<long>(all.size());
+  cost.frame_updates = static_cast<long>(frames.size());
+  cost.median_us = quantileOf(all, 0.5);
+  cost.p99_us = quantileOf(all, 0.99);
+  cost.max_us = all.empty() ? 0.0 : *std::max_element(all.begin(), all.end());
+  cost.frame_median_us = quantileOf(frames, 0.5);
+  cost.frame_p99_us = quantileOf(frames, 0.99);
+  cost.statistics = smoother->statistics();
+  return smoother->landmarks();
+}
+
 }  // namespace detail
 
 /// @brief Track and map MR.CLAM @p dataset: solveTrajectories() on mrclamTrajectoryProblem(), the
@@ -340,9 +413,10 @@ inline Result<MrclamTracking, ParseError> trackMrclam(const MrclamDataset& datas
   if (!problem) return problem.error();
   auto solution = solveTrajectories(problem->problem, options.solver);
   if (!solution) return ParseError{solution.error(), dataset.folder, 0, 0, std::string("tracking: ") + toString(solution.error())};
-  MrclamTracking tracking{std::move(*problem), std::move(*solution), {}};
+  MrclamTracking tracking{std::move(*problem), std::move(*solution), {}, {}};
   const auto& robots = tracking.solution.robots;
-  detail::TrackScorer comap_scorer, ekf_scorer;
+  detail::TrackScorer comap_scorer, ekf_scorer, online_scorer;
+  std::vector<std::pair<double, std::size_t>> samples;  // every scored (time, robot), for the online replay
   int fixed = 0;
   bool any_truth = false;
   for (std::size_t r = 0; r < robots.size(); ++r) {
@@ -362,6 +436,7 @@ inline Result<MrclamTracking, ParseError> trackMrclam(const MrclamDataset& datas
       ++ekf_scorer.samples_after_fix;
       times.push_back(t);
     }
+    for (const double t : times) samples.emplace_back(t, r);
     for (const double t : times) {
       const auto estimate = poseAt(robots[r], tracking.problem.problem.robots[r].odometry, t);
       if (estimate) comap_scorer.add(*estimate, *interpolateGroundtruth(groundtruth, t, options.max_groundtruth_gap));
@@ -374,25 +449,38 @@ inline Result<MrclamTracking, ParseError> trackMrclam(const MrclamDataset& datas
       ekf_scorer.add(estimate, *interpolateGroundtruth(groundtruth, estimate.time, options.max_groundtruth_gap));
     }
   }
-  // The map of the split's unknown landmarks against the survey.
-  MrclamTrackScore map_score;
-  double error_sum = 0.0;
-  for (const auto& landmark : dataset.landmarks) {
-    if (isKnownInSplit(landmark.subject, options.split)) continue;
-    ++map_score.map_unknown;
-    for (const auto& mapped : tracking.solution.landmarks) {
-      if (mapped.id != landmark.subject || !mapped.determined) continue;
-      ++map_score.map_mapped;
-      error_sum += std::hypot(mapped.p_map.x() - landmark.x, mapped.p_map.y() - landmark.y);
-    }
+  std::vector<JointLandmark<double>> online_landmarks;
+  if (options.online) {
+    auto replayed = detail::replayOnline(dataset, tracking.problem.problem, options, samples, online_scorer, tracking.online);
+    if (!replayed) return replayed.error();
+    online_landmarks = std::move(*replayed);
+    online_scorer.samples_after_fix = comap_scorer.samples_after_fix;
+    online_scorer.samples_before_fix = comap_scorer.samples_before_fix;
   }
-  map_score.map_mean = map_score.map_mapped > 0 ? error_sum / map_score.map_mapped : std::nan("");
-  const auto with_map = [&](MrclamTrackScore s, bool map) {
+  // The map of the split's unknown landmarks against the survey.
+  const auto map_score_of = [&](const std::vector<JointLandmark<double>>& mapped_landmarks) {
+    MrclamTrackScore map_score;
+    double error_sum = 0.0;
+    for (const auto& landmark : dataset.landmarks) {
+      if (isKnownInSplit(landmark.subject, options.split)) continue;
+      ++map_score.map_unknown;
+      for (const auto& mapped : mapped_landmarks) {
+        if (mapped.id != landmark.subject || !mapped.determined) continue;
+        ++map_score.map_mapped;
+        error_sum += std::hypot(mapped.p_map.x() - landmark.x, mapped.p_map.y() - landmark.y);
+      }
+    }
+    map_score.map_mean = map_score.map_mapped > 0 ? error_sum / map_score.map_mapped : std::nan("");
+    return map_score;
+  };
+  const MrclamTrackScore map_score = map_score_of(tracking.solution.landmarks);
+  const auto with_map = [&](MrclamTrackScore s, bool map, const MrclamTrackScore& mapped = MrclamTrackScore{}) {
+    const MrclamTrackScore& source = mapped.map_unknown > 0 ? mapped : map_score;
     s.scored = any_truth;
     if (map) {
-      s.map_mapped = map_score.map_mapped;
-      s.map_unknown = map_score.map_unknown;
-      s.map_mean = map_score.map_mean;
+      s.map_mapped = source.map_mapped;
+      s.map_unknown = source.map_unknown;
+      s.map_mean = source.map_mean;
     } else {
       s.map_unknown = map_score.map_unknown;
       s.map_mean = std::nan("");
@@ -400,8 +488,10 @@ inline Result<MrclamTracking, ParseError> trackMrclam(const MrclamDataset& datas
     return s;
   };
   tracking.scores.push_back(with_map(comap_scorer.score("batch", fixed), true));
+  if (options.online) tracking.scores.push_back(with_map(online_scorer.score("online", fixed), true, map_score_of(online_landmarks)));
   if (options.ekf) tracking.scores.push_back(with_map(ekf_scorer.score("ekf", fixed), false));
   return tracking;
 }
 
 }  // namespace comap::io
+
