@@ -34,6 +34,13 @@ class QiMotion {
   std::vector<float> getTransform(const std::string& name, int space, bool use_sensors) {
     return motion_.call<std::vector<float>>("getTransform", name, space, use_sensors);
   }
+  std::vector<float> getRobotPosition(bool use_sensors) {
+    return motion_.call<std::vector<float>>("getRobotPosition", use_sensors);
+  }
+  /// Stiffness on and a standing posture: ALMotion walks only a robot that is awake.
+  void wakeUp() { motion_.call<void>("wakeUp"); }
+  /// Walks to (x, y, theta) in FRAME_ROBOT [m, m, rad]; blocks until the walk ends.
+  void moveTo(float x, float y, float theta) { motion_.call<void>("moveTo", x, y, theta); }
 
  private:
   qi::AnyObject motion_;

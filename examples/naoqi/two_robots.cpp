@@ -1,6 +1,8 @@
 // comap-naoqi-two-robots: the study's program on real NAOs (libqi, NAOqi >= 2.5).
 // Each robot sweeps its head three times, localizes from the known marks it sees, the unknown
 // marks are mapped, the map is written to naoqi_map.csv, and the first robot says where the second is.
+// Then robot2 walks 0.5 m ahead twice, rescanning after each walk: an online FixedLagSmoother fed
+// every scan's sweeps and odometry keeps both robots' poses current and says where robot2 is now.
 //   comap-naoqi-two-robots <url1> <url2> <mark diameter m> <id:x:y> <id:x:y> [<id:x:y> ...]
 //   e.g. comap-naoqi-two-robots tcp://10.0.0.11:9559 tcp://10.0.0.12:9559 0.155 68:1.11:2.40 119:1.60:1.89
 // Not built or run on comap's machines (no SDK there): see the README's NAOqi section.
@@ -8,12 +10,15 @@
 
 #include <comap/comap.hpp>
 #include <comap/io/map_csv.hpp>
+#include <comap/map/fixed_lag_smoother.hpp>
 
 #include <qi/session.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,24 +27,66 @@ namespace {
 struct Robot {
   std::string name;
   qi::SessionPtr session;
+  std::optional<comap::naoqi::OdometryReading<double>> last_reading = std::nullopt;  ///< the smoother's last
 };
 
-/// Scan one robot and fuse its sweeps into observations (marks seen in every sweep).
-comap::Result<std::vector<comap::Observation<double>>> scan(const Robot& robot, double mark_diameter) {
+using Smoother = comap::FixedLagSmoother<double>;
+const comap::OdometryPoseNoise<double> kOdometryNoise = comap::OdometryPoseNoise<double>::walkingNao();
+
+/// Scan one robot: its sweeps, and its odometry read before and after each.
+comap::Result<comap::naoqi::HeadSweepReport<double>> scan(const Robot& robot, double mark_diameter) {
   naoqi_example::QiMotion motion(robot.session->service("ALMotion").value());
   naoqi_example::QiLandmarkMemory memory(robot.session->service("ALMemory").value(),
                                          robot.session->service("ALLandMarkDetection").value());
   comap::naoqi::HeadSweepOptions<double> options;
   options.mark_diameter = mark_diameter;
   options.subscriber = "comap_" + robot.name;
-  const auto report = comap::naoqi::scanHeadSweeps(motion, memory, options);
+  auto report = comap::naoqi::scanHeadSweeps(motion, memory, options);
   if (!report) return report.error();
   std::printf("%s: %d values, %d marks recorded, %d rejected\n", robot.name.c_str(), report->num_values,
               report->num_recorded, report->num_rejected);
   for (const auto& error : report->errors) std::printf("  %s\n", error.message.c_str());
-  const auto fused = comap::fuseSweeps(report->sweeps);
-  if (!fused) return fused.error();
-  return comap::observationsOf(*fused);
+  return report;
+}
+
+/// Feed one scan to the smoother: a frame per sweep and the odometry, continued from the last reading.
+comap::Status track(Robot& robot, const comap::naoqi::HeadSweepReport<double>& report, Smoother& smoother) {
+  const auto sweeps = robot.last_reading ? comap::naoqi::sweepTrack(report, kOdometryNoise, *robot.last_reading)
+                                         : comap::naoqi::sweepTrack(report, kOdometryNoise);
+  if (!sweeps) return sweeps.error();
+  if (const comap::Status fed = comap::naoqi::feedSweepTrack(smoother, robot.name, *sweeps); !fed) return fed;
+  robot.last_reading = report.odometry.back();
+  return {};
+}
+
+/// Read the robot's odometry now and feed the motion since its last reading (keeps its pose current).
+comap::Status readOdometry(Robot& robot, Smoother& smoother) {
+  naoqi_example::QiMotion motion(robot.session->service("ALMotion").value());
+  const auto now = comap::naoqi::odometryReading<double>(comap::naoqi::steadySeconds(), motion.getRobotPosition(false));
+  if (!now) return now.error().error;
+  const auto increments = comap::naoqi::odometryFromReadings(
+      std::vector<comap::naoqi::OdometryReading<double>>{*robot.last_reading, *now}, kOdometryNoise);
+  if (!increments) return increments.error();
+  if (const comap::Status added = smoother.addOdometry(robot.name, increments->front()); !added) return added;
+  robot.last_reading = *now;
+  return {};
+}
+
+void printCurrentPose(const Smoother& smoother, const std::string& name) {
+  const auto pose = smoother.currentPose(name);
+  if (!pose) {
+    std::printf("%s: not localized: %s\n", name.c_str(), comap::toString(pose.error()));
+    return;
+  }
+  std::printf("%s now at (%.2f, %.2f) m, heading %.2f rad (sigma %.3f m)\n", name.c_str(), pose->T_map_robot.x,
+              pose->T_map_robot.y, pose->T_map_robot.heading,
+              std::sqrt(pose->covariance(0, 0) + pose->covariance(1, 1)));
+}
+
+/// Prints why @p what failed; @return 1, the exit code.
+int fail(const std::string& what, comap::Error error) {
+  std::fprintf(stderr, "%s: %s\n", what.c_str(), comap::toString(error));
+  return 1;
 }
 
 }  // namespace
@@ -62,16 +109,20 @@ int main(int argc, char** argv) {
   try {
     std::vector<Robot> robots = {{"robot1", qi::makeSession()}, {"robot2", qi::makeSession()}};
     for (int r = 0; r < 2; ++r) robots[r].session->connect(std::string(argv[1 + r])).value();
-    for (const auto& robot : robots) {  // one after the other: each scan takes about 33 s
-      const auto observations = scan(robot, mark_diameter);
-      if (!observations) {
-        std::fprintf(stderr, "%s: %s\n", robot.name.c_str(), comap::toString(observations.error()));
-        return 1;
+    // The online estimate, fed each scan as it ends (a smoother refuses what is older than its lag).
+    comap::FixedLagOptions<double> tracking;
+    tracking.trajectory.keyframe_interval = 2.0;  // the robots stand while sweeping, 10 s a sweep
+    auto smoother = Smoother::make(map.knownLandmarks(), {robots[0].name, robots[1].name}, tracking);
+    if (!smoother) return fail("smoother", smoother.error());
+    for (auto& robot : robots) {  // one after the other: each scan takes about 33 s
+      const auto report = scan(robot, mark_diameter);
+      if (!report) return fail(robot.name, report.error());
+      const auto fused = comap::fuseSweeps(report->sweeps);  // the study: marks seen in every sweep
+      if (!fused) return fail(robot.name, fused.error());
+      if (const comap::Status added = map.addRobot(robot.name, comap::observationsOf(*fused)); !added) {
+        return fail(robot.name, added.error());
       }
-      if (const comap::Status added = map.addRobot(robot.name, *observations); !added) {
-        std::fprintf(stderr, "%s: %s\n", robot.name.c_str(), comap::toString(added.error()));
-        return 1;
-      }
+      if (const comap::Status fed = track(robot, *report, *smoother); !fed) return fail(robot.name, fed.error());
     }
     map.solve();
     for (const auto& robot : robots) {
@@ -95,6 +146,24 @@ int main(int argc, char** argv) {
       const std::string sentence = "robot2 is " + comap::describeRelativePosition(*relative);
       std::printf("robot1 says: %s\n", sentence.c_str());
       robots[0].session->service("ALTextToSpeech").value().call<void>("say", sentence);
+    }
+
+    // robot2 walks while robot1 stands; each rescan ties robot2's walk to the marks it sees again.
+    naoqi_example::QiMotion walker(robots[1].session->service("ALMotion").value());
+    walker.wakeUp();
+    for (int walk = 0; walk < 2; ++walk) {
+      walker.moveTo(0.5f, 0.0f, 0.0f);  // 0.5 m straight ahead, then stop
+      const auto report = scan(robots[1], mark_diameter);
+      if (!report) return fail(robots[1].name, report.error());
+      if (const comap::Status fed = track(robots[1], *report, *smoother); !fed) return fail(robots[1].name, fed.error());
+      // robot1 stood: its odometry, read now, says so, and keeps its pose current as well
+      if (const comap::Status fed = readOdometry(robots[0], *smoother); !fed) return fail(robots[0].name, fed.error());
+      for (const auto& robot : robots) printCurrentPose(*smoother, robot.name);
+      const auto now = smoother->currentPose(robots[1].name);
+      if (!now) continue;
+      if (const auto relative = smoother->whereIs(robots[0].name, robots[1].name, now->time)) {
+        std::printf("robot1 says: robot2 is %s\n", comap::describeRelativePosition(*relative).c_str());
+      }
     }
   } catch (const std::exception& exception) {
     std::fprintf(stderr, "NAOqi: %s\n", exception.what());

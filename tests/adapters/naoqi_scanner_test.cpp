@@ -1,4 +1,5 @@
 #include <comap/adapters/naoqi_scanner.hpp>
+#include <comap/core/odometry_chain.hpp>
 
 #include "support/error_checks.hpp"
 #include "support/fake_naoqi_value.hpp"
@@ -7,6 +8,8 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <functional>
 #include <initializer_list>
@@ -49,7 +52,8 @@ struct FakeMemory {
 };
 
 /// ALMotion stand-in: records calls; during move n it delivers script[n] to the memory's callback
-/// (only while subscribed, as the detector runs only then); can throw on one move.
+/// (only while subscribed, as the detector runs only then); can throw on one move. Its n-th
+/// getRobotPosition answers robot_positions[n] ({0, 0, 0} beyond them); it can throw on one.
 struct FakeMotion {
   std::vector<std::string>* log = nullptr;
   FakeMemory* memory = nullptr;
@@ -58,6 +62,9 @@ struct FakeMotion {
   int throw_on_move = -1;
   std::vector<float> camera_transform = {0, -1, 0, 0.05f, 1, 0, 0, 0, 0, 0, 1, 0.5f, 0, 0, 0, 1};
   int moves = 0;
+  std::vector<std::vector<float>> robot_positions;
+  int throw_on_position = -1;
+  int positions = 0;
 
   void setStiffnesses(const std::string& names, float stiffness) {
     log->push_back("setStiffnesses " + names + " " + number(stiffness));
@@ -78,6 +85,13 @@ struct FakeMotion {
   std::vector<float> getTransform(const std::string& name, int space, bool use_sensors) {
     log->push_back("getTransform " + name + " " + std::to_string(space) + (use_sensors ? " sensors" : " commands"));
     return camera_transform;
+  }
+  std::vector<float> getRobotPosition(bool use_sensors) {
+    log->push_back(std::string("getRobotPosition") + (use_sensors ? " sensors" : " commands"));
+    const int reading = positions++;
+    if (reading == throw_on_position) throw std::runtime_error("ALMotion: no robot position");
+    if (reading < static_cast<int>(robot_positions.size())) return robot_positions[static_cast<std::size_t>(reading)];
+    return {0.0f, 0.0f, 0.0f};
   }
 };
 
@@ -111,6 +125,27 @@ std::vector<std::string> concat(std::initializer_list<std::vector<std::string>> 
 
 FakeValue mark85() { return markInfo({1, 0.3, 0.05, 0.08, 0.08, 0.0}, 85); }
 
+/// The scanner's odometry read, as FakeMotion logs it: getRobotPosition(false).
+std::vector<std::string> scannerOdometryRead() { return {"getRobotPosition commands"}; }
+
+/// A fake clock: logs "clock <t>" and answers start, start + step, ... (or start forever, step 0).
+struct ScannerOdometryClock {
+  std::vector<std::string>* log = nullptr;
+  double next = 100.0;
+  double step = 1.0;
+  double operator()() {
+    const double now = next;
+    next += step;
+    log->push_back("clock " + number(now));
+    return now;
+  }
+};
+
+template <typename Scalar> comap::naoqi::OdometryReading<Scalar> scannerOdometryAt(double time, double x, double y,
+                                                                                   double heading) {
+  return {time, comap::Pose2<Scalar>{Scalar(x), Scalar(y), Scalar(heading)}};
+}
+
 }  // namespace
 
 TEST_SUITE("adapters/naoqi_scanner") {
@@ -120,12 +155,15 @@ TEST_CASE_TEMPLATE("scanHeadSweeps makes the study moves in order with the head 
   const auto report = comap::naoqi::scanHeadSweeps(robot.motion, robot.memory, studyOptions<Scalar>());
   REQUIRE(report);
   const auto expected = concat({move("HeadPitch", "0", "0.5"), {"getAngles HeadYaw sensors"},
-                                move("HeadYaw", "1.57", "1.5"), {"subscribe comap 100 0"},
-                                move("HeadYaw", "-1.57", "10"), move("HeadYaw", "1.57", "10"),
-                                move("HeadYaw", "-1.57", "10"), {"unsubscribe comap"}});
+                                move("HeadYaw", "1.57", "1.5"), {"subscribe comap 100 0"}, scannerOdometryRead(),
+                                move("HeadYaw", "-1.57", "10"), scannerOdometryRead(), move("HeadYaw", "1.57", "10"),
+                                scannerOdometryRead(), move("HeadYaw", "-1.57", "10"), scannerOdometryRead(),
+                                {"unsubscribe comap"}});
   CHECK(robot.log == expected);
   CHECK(report->sweeps.size() == 3);
   CHECK(report->num_values == 0);
+  CHECK(report->odometry.size() == 4);
+  CHECK(report->sweep_times.size() == 3);
 }
 
 TEST_CASE_TEMPLATE("scanHeadSweeps starts at the right extreme when the head is turned right", Scalar, float, double) {
@@ -140,8 +178,8 @@ TEST_CASE_TEMPLATE("scanHeadSweeps starts at the right extreme when the head is 
   REQUIRE(report);
   const auto expected = concat({move("HeadPitch", "0", "0.5"), {"getAngles HeadYaw sensors"},
                                 move("HeadYaw", "-1.57", "1.5"), {"subscribe bluenao_scan 250 0"},
-                                move("HeadYaw", "1.57", "12.5"), move("HeadYaw", "-1.57", "12.5"),
-                                {"unsubscribe bluenao_scan"}});
+                                scannerOdometryRead(), move("HeadYaw", "1.57", "12.5"), scannerOdometryRead(),
+                                move("HeadYaw", "-1.57", "12.5"), scannerOdometryRead(), {"unsubscribe bluenao_scan"}});
   CHECK(robot.log == expected);
   CHECK(report->sweeps.size() == 2);
 }
@@ -223,8 +261,8 @@ TEST_CASE_TEMPLATE("scanHeadSweeps releases stiffness and subscription when a mo
   CHECK_THROWS_AS(static_cast<void>(comap::naoqi::scanHeadSweeps(robot.motion, robot.memory, studyOptions<Scalar>())),
                   std::runtime_error);
   const auto expected = concat({move("HeadPitch", "0", "0.5"), {"getAngles HeadYaw sensors"},
-                                move("HeadYaw", "1.57", "1.5"), {"subscribe comap 100 0"},
-                                move("HeadYaw", "-1.57", "10"), move("HeadYaw", "1.57", "10"),
+                                move("HeadYaw", "1.57", "1.5"), {"subscribe comap 100 0"}, scannerOdometryRead(),
+                                move("HeadYaw", "-1.57", "10"), scannerOdometryRead(), move("HeadYaw", "1.57", "10"),
                                 {"unsubscribe comap"}});
   CHECK(robot.log == expected);
   robot.memory.on_value(comap::test::realRobotValue());  // late value after the throw: ignored, no crash
@@ -262,5 +300,194 @@ TEST_CASE_TEMPLATE("scanHeadSweeps rejects bad options before moving the head", 
           Error::kNonFiniteInput);
   }
   CHECK(robot.log.empty());
+}
+
+TEST_CASE_TEMPLATE("scanHeadSweeps reads the odometry before the first sweep and after each, on the clock", Scalar,
+                   float, double) {
+  Robot robot;
+  ScannerOdometryClock clock{&robot.log};
+  robot.motion.robot_positions = {{1.0f, 2.0f, 0.0f}, {1.5f, 2.0f, 0.5f}, {2.0f, 2.5f, 1.0f}};
+  auto options = studyOptions<Scalar>();
+  options.num_sweeps = 2;
+  options.clock = std::ref(clock);
+  const auto report = comap::naoqi::scanHeadSweeps(robot.motion, robot.memory, options);
+  REQUIRE(report);
+  // reading: clock then getRobotPosition(false); sweep: clock, move, clock
+  const auto expected = concat({move("HeadPitch", "0", "0.5"), {"getAngles HeadYaw sensors"},
+                                move("HeadYaw", "1.57", "1.5"), {"subscribe comap 100 0"},
+                                {"clock 100"}, scannerOdometryRead(),
+                                {"clock 101"}, move("HeadYaw", "-1.57", "10"), {"clock 102"},
+                                {"clock 103"}, scannerOdometryRead(),
+                                {"clock 104"}, move("HeadYaw", "1.57", "10"), {"clock 105"},
+                                {"clock 106"}, scannerOdometryRead(), {"unsubscribe comap"}});
+  CHECK(robot.log == expected);
+  REQUIRE(report->odometry.size() == 3);  // num_sweeps + 1
+  const double times[] = {100.0, 103.0, 106.0};
+  const double headings[] = {0.0, 0.5, 1.0};
+  for (std::size_t k = 0; k < 3; ++k) {
+    CHECK(report->odometry[k].time == times[k]);
+    CHECK(report->odometry[k].T_odom_robot.heading == Scalar(static_cast<float>(headings[k])));
+  }
+  CHECK(report->odometry[2].T_odom_robot.x == Scalar(2.0));
+  CHECK(report->odometry[2].T_odom_robot.y == Scalar(2.5));
+  REQUIRE(report->sweep_times.size() == 2);
+  CHECK(report->sweep_times[0].t_begin == 101.0);
+  CHECK(report->sweep_times[0].t_end == 102.0);
+  CHECK(report->sweep_times[1].t_begin == 104.0);
+  CHECK(report->sweep_times[1].t_end == 105.0);
+  CHECK(report->num_rejected == 0);
+}
+
+TEST_CASE_TEMPLATE("a walking NAO's readings give the relative poses as odometry increments", Scalar, float, double) {
+  const double half_pi = 1.5707963267948966;
+  const double tol = 1e-6;  // the readings are float data, in float or double
+  Robot robot;
+  ScannerOdometryClock clock{&robot.log, 10.0, 2.5};
+  // (1, 2, 0) -> (1.5, 2, pi/2): 0.5 m ahead of the first pose, turned a quarter left;
+  // -> (1.5, 3, 3pi/4): 1 m world +y is 1 m straight ahead when facing +y, then 45 deg left;
+  // -> (0.5, 3, 3pi/4): 1 m world -x, facing 3pi/4: R^T (-1, 0) = (sqrt(1/2), sqrt(1/2)), no turn.
+  robot.motion.robot_positions = {{1.0f, 2.0f, 0.0f},
+                                  {1.5f, 2.0f, static_cast<float>(half_pi)},
+                                  {1.5f, 3.0f, static_cast<float>(1.5 * half_pi)},
+                                  {0.5f, 3.0f, static_cast<float>(1.5 * half_pi)}};
+  auto options = studyOptions<Scalar>();
+  options.clock = std::ref(clock);
+  const auto report = comap::naoqi::scanHeadSweeps(robot.motion, robot.memory, options);
+  REQUIRE(report);
+  REQUIRE(report->odometry.size() == 4);
+  const auto increments = comap::naoqi::odometryFromReadings(report->odometry,
+                                                             comap::OdometryPoseNoise<Scalar>::walkingNao());
+  REQUIRE(increments);
+  REQUIRE(increments->size() == 3);
+  const double expected[3][3] = {{0.5, 0.0, half_pi}, {1.0, 0.0, 0.5 * half_pi}, {std::sqrt(0.5), std::sqrt(0.5), 0.0}};
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& increment = (*increments)[k];
+    CAPTURE(k);
+    CHECK(increment.t_begin == report->odometry[k].time);
+    CHECK(increment.t_end == report->odometry[k + 1].time);
+    CHECK(increment.t_end - increment.t_begin == 7.5);  // a reading, then a sweep's two clock calls
+    CHECK(increment.delta.x == doctest::Approx(expected[k][0]).epsilon(tol));
+    CHECK(increment.delta.y == doctest::Approx(expected[k][1]).epsilon(tol));
+    CHECK(increment.delta.heading == doctest::Approx(expected[k][2]).epsilon(tol));
+    // the same by Pose2 composition: T_odom_k^-1 T_odom_k+1
+    const auto oracle = report->odometry[k].T_odom_robot.inverse() * report->odometry[k + 1].T_odom_robot;
+    const double same = comap::test::pick<Scalar>(1e-6, 1e-12);
+    CHECK(increment.delta.x == doctest::Approx(oracle.x).epsilon(same));
+    CHECK(increment.delta.y == doctest::Approx(oracle.y).epsilon(same));
+    CHECK(increment.delta.heading == doctest::Approx(oracle.heading).epsilon(same));
+  }
+  // they chain: the motion over the whole scan is the first to the last reading
+  const auto chain = comap::OdometryChain<Scalar>::make(*increments);
+  REQUIRE(chain);
+  CHECK(chain->increments().size() == 3);
+}
+
+TEST_CASE_TEMPLATE("a malformed getRobotPosition reading is counted and left out, not a crash", Scalar, float, double) {
+  Robot robot;
+  ScannerOdometryClock clock{&robot.log};
+  robot.motion.robot_positions = {{1.0f, 2.0f, 0.0f},
+                                  {1.0f, 2.0f},
+                                  {std::numeric_limits<float>::quiet_NaN(), 2.0f, 0.0f},
+                                  {1.0f, 2.0f, 0.25f}};
+  auto options = studyOptions<Scalar>();
+  options.clock = std::ref(clock);
+  const auto report = comap::naoqi::scanHeadSweeps(robot.motion, robot.memory, options);
+  REQUIRE(report);
+  CHECK(report->sweeps.size() == 3);
+  CHECK(report->sweep_times.size() == 3);
+  REQUIRE(report->odometry.size() == 2);  // the first and the last
+  CHECK(report->odometry[0].time == 100.0);
+  CHECK(report->odometry[1].time == 109.0);
+  CHECK(report->num_rejected == 2);
+  REQUIRE(report->errors.size() == 2);
+  CHECK((report->errors[0].error == Error::kMalformedInput));
+  CHECK(report->errors[0].message == "getRobotPosition: expected 3 numbers, got 2");
+  CHECK((report->errors[1].error == Error::kNonFiniteInput));
+  CHECK(report->errors[1].message == "getRobotPosition[0]: not finite (nan)");
+  const auto increments = comap::naoqi::odometryFromReadings(report->odometry, comap::OdometryPoseNoise<Scalar>());
+  REQUIRE(increments);
+  REQUIRE(increments->size() == 1);  // across the gap the rejected readings leave
+  CHECK((*increments)[0].delta.heading == doctest::Approx(0.25));
+
+  SUBCASE("odometryReading names the bad element and wraps the heading") {
+    const float inf = std::numeric_limits<float>::infinity();
+    const auto infinite = comap::naoqi::odometryReading<Scalar>(1.0, std::vector<float>{0.0f, 0.0f, inf});
+    CHECK(comap::test::errorOf(infinite) == Error::kNonFiniteInput);
+    CHECK(infinite.error().message == "getRobotPosition[2]: not finite (inf)");
+    CHECK(comap::test::errorOf(comap::naoqi::odometryReading<Scalar>(1.0, std::vector<float>{})) ==
+          Error::kMalformedInput);
+    const auto wrapped = comap::naoqi::odometryReading<Scalar>(1.0, std::vector<float>{0.0f, 0.0f, 4.0f});
+    REQUIRE(wrapped);
+    CHECK(wrapped->T_odom_robot.heading == doctest::Approx(4.0 - 2.0 * 3.141592653589793).epsilon(1e-6));
+  }
+}
+
+TEST_CASE_TEMPLATE("odometryFromReadings: kTimeOrder when time does not increase, nothing from fewer than 2", Scalar,
+                   float, double) {
+  const comap::OdometryPoseNoise<Scalar> noise;
+  SUBCASE("a clock that stands still, through the scanner") {
+    Robot robot;
+    ScannerOdometryClock clock{&robot.log, 5.0, 0.0};
+    auto options = studyOptions<Scalar>();
+    options.clock = std::ref(clock);
+    const auto report = comap::naoqi::scanHeadSweeps(robot.motion, robot.memory, options);
+    REQUIRE(report);
+    REQUIRE(report->odometry.size() == 4);
+    CHECK(comap::test::errorOf(comap::naoqi::odometryFromReadings(report->odometry, noise)) == Error::kTimeOrder);
+  }
+  SUBCASE("time going backwards") {
+    const std::vector<comap::naoqi::OdometryReading<Scalar>> readings = {
+        scannerOdometryAt<Scalar>(1.0, 0, 0, 0), scannerOdometryAt<Scalar>(2.0, 1, 0, 0),
+        scannerOdometryAt<Scalar>(1.5, 2, 0, 0)};
+    CHECK(comap::test::errorOf(comap::naoqi::odometryFromReadings(readings, noise)) == Error::kTimeOrder);
+  }
+  SUBCASE("a NaN time") {
+    const std::vector<comap::naoqi::OdometryReading<Scalar>> readings = {
+        scannerOdometryAt<Scalar>(1.0, 0, 0, 0),
+        scannerOdometryAt<Scalar>(std::numeric_limits<double>::quiet_NaN(), 1, 0, 0)};
+    CHECK(comap::test::errorOf(comap::naoqi::odometryFromReadings(readings, noise)) == Error::kNonFiniteInput);
+  }
+  SUBCASE("0 or 1 readings: no increment") {
+    const auto none = comap::naoqi::odometryFromReadings(std::vector<comap::naoqi::OdometryReading<Scalar>>{}, noise);
+    REQUIRE(none);
+    CHECK(none->empty());
+    const auto one = comap::naoqi::odometryFromReadings(
+        std::vector<comap::naoqi::OdometryReading<Scalar>>{scannerOdometryAt<Scalar>(1.0, 0, 0, 0)}, noise);
+    REQUIRE(one);
+    CHECK(one->empty());
+  }
+  SUBCASE("a negative noise field, whatever the readings") {
+    comap::OdometryPoseNoise<Scalar> negative;
+    negative.alpha3 = Scalar(-1);
+    CHECK(comap::test::errorOf(comap::naoqi::odometryFromReadings(
+              std::vector<comap::naoqi::OdometryReading<Scalar>>{}, negative)) == Error::kInvalidCovariance);
+  }
+}
+
+TEST_CASE_TEMPLATE("scanHeadSweeps releases the subscription when getRobotPosition throws", Scalar, float, double) {
+  Robot robot;
+  robot.motion.throw_on_position = 1;  // after the first sweep
+  CHECK_THROWS_AS(static_cast<void>(comap::naoqi::scanHeadSweeps(robot.motion, robot.memory, studyOptions<Scalar>())),
+                  std::runtime_error);
+  const auto expected = concat({move("HeadPitch", "0", "0.5"), {"getAngles HeadYaw sensors"},
+                                move("HeadYaw", "1.57", "1.5"), {"subscribe comap 100 0"}, scannerOdometryRead(),
+                                move("HeadYaw", "-1.57", "10"), scannerOdometryRead(), {"unsubscribe comap"}});
+  CHECK(robot.log == expected);
+  robot.memory.on_value(comap::test::realRobotValue());  // late value: ignored, no crash
+}
+
+TEST_CASE_TEMPLATE("scanHeadSweeps uses the steady clock when the clock is empty", Scalar, float, double) {
+  Robot robot;
+  auto options = studyOptions<Scalar>();
+  options.clock = nullptr;
+  const auto report = comap::naoqi::scanHeadSweeps(robot.motion, robot.memory, options);
+  REQUIRE(report);
+  REQUIRE(report->odometry.size() == 4);
+  REQUIRE(report->sweep_times.size() == 3);
+  for (std::size_t k = 0; k < 3; ++k) {
+    CHECK(report->odometry[k].time <= report->sweep_times[k].t_begin);
+    CHECK(report->sweep_times[k].t_begin <= report->sweep_times[k].t_end);
+    CHECK(report->sweep_times[k].t_end <= report->odometry[k + 1].time);
+  }
 }
 }
