@@ -114,6 +114,7 @@ TEST_CASE("FixedLagSmoother on Dataset 7: as good as the best causal estimate, t
   std::mt19937 rng(7);
   const double start = dataset->robots[0].groundtruth.front().time + 60.0;
   std::vector<double> times;
+  times.reserve(12);
   for (int i = 0; i < 12; ++i) times.push_back(std::uniform_real_distribution<double>(start, start + 780.0)(rng));
   std::sort(times.begin(), times.end());
   std::vector<double> online_errors, causal_errors, batch_errors;

@@ -1271,7 +1271,7 @@ template <typename Scalar> class FixedLagSmoother {
   static Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& m) {
     if (m.size() == 0) return m;
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(m);
-    const Eigen::VectorXd values = eigen.eigenvalues();
+    const Eigen::VectorXd& values = eigen.eigenvalues();
     const double floor = double(m.rows()) * std::numeric_limits<double>::epsilon() * std::max(values.maxCoeff(), 0.0);
     Eigen::VectorXd inverse(values.size());
     for (Eigen::Index i = 0; i < values.size(); ++i) inverse(i) = values(i) > floor ? 1.0 / values(i) : 0.0;
