@@ -19,6 +19,8 @@ option(COMAP_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 option(COMAP_EXTERN_TEMPLATES
   "Compile comap's heavy float and double templates once, in comap_instances, for the tests, examples and benchmarks"
   OFF)
+set(COMAP_TEST_UNITY_BATCH 0 CACHE STRING
+  "Compile the test files in unity batches of this many (0: each on its own); CI's dev preset batches them")
 option(COMAP_TEST_HEADER_UNITS "Compile each public header on its own as part of the tests" ON)
 option(COMAP_BUILD_DATA_TESTS
   "Build the tests that run whole real datasets (tests/data; MR.CLAM from COMAP_SHARED_DATA_DIR): meant for an optimized build"

@@ -9,9 +9,12 @@ set(COMAP_FUZZ_SECONDS 20 CACHE STRING "How long ctest runs each fuzz target [s]
 # on replay, and a pass does not hinge on luck. Long campaigns run the targets by hand, seeds free.
 set(COMAP_FUZZ_SEED 1 CACHE STRING "libFuzzer's -seed for the ctest runs (0: a new one each run)")
 
-# comap's heavy templates compiled once, instrumented as the targets are (coverage and sanitizers).
+# The heavy templates of the layers several targets use compiled once, instrumented as the targets
+# are (coverage and sanitizers). Only fuzz_shared_map calls the map layer, and it compiles the few
+# solvers it calls: its instances would compile every map solver (the trajectory solver, the
+# smoother) for nothing.
 set(comap_fuzz_flags -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-comap_add_instances(comap_fuzz_instances LAYERS core map io sim)
+comap_add_instances(comap_fuzz_instances LAYERS core io)
 target_compile_options(comap_fuzz_instances PRIVATE -fsanitize=fuzzer-no-link ${comap_fuzz_flags})
 target_link_libraries(comap_fuzz_instances PRIVATE comap_warnings)
 

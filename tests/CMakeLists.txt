@@ -30,7 +30,12 @@ add_executable(comap_tests main.cpp ${comap_test_sources})
 target_precompile_headers(comap_tests PRIVATE <doctest/doctest.h> <Eigen/Core> <Eigen/Geometry> <algorithm> <cmath>
                           <limits> <random> <string> <vector>)
 # main.cpp compiles doctest's implementation, which the precompiled doctest header has left out.
-set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON)
+# Unity batches: a batch instantiates and emits the templates its files share (Eigen's, doctest's,
+# comap's) once, not once per file, which under the sanitizers is most of a file's compile time.
+if(COMAP_TEST_UNITY_BATCH GREATER 0)
+  set_target_properties(comap_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${COMAP_TEST_UNITY_BATCH})
+endif()
 # (.ci/static-analysis reads the test files in groups of one translation unit each: their
 # file-local helpers have distinct names, or live in support/.)
 target_include_directories(comap_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}")
@@ -38,23 +43,8 @@ target_link_libraries(comap_tests PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warning
 target_compile_definitions(comap_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")
 target_compile_definitions(comap_tests PRIVATE COMAP_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
                                               COMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# One ctest test per doctest suite (TEST_SUITE("name") in the sources), not per test case: each
-# start of the sanitized test binary costs half a second, 664 of them five minutes of CPU. A last
-# test runs whatever no suite holds, so that no test case goes unrun.
-set(comap_test_suites "")
-foreach(source IN LISTS comap_test_sources)
-  file(STRINGS "${source}" suite_lines REGEX "^TEST_SUITE\\(\"[^\"]+\"\\)")
-  foreach(line IN LISTS suite_lines)
-    string(REGEX REPLACE "^TEST_SUITE\\(\"([^\"]+)\"\\).*" "\\1" suite "${line}")
-    list(APPEND comap_test_suites "${suite}")
-  endforeach()
-endforeach()
-list(REMOVE_DUPLICATES comap_test_suites)
-foreach(suite IN LISTS comap_test_suites)
-  add_test(NAME "comap_tests:${suite}" COMMAND comap_tests "--test-suite=${suite}" --no-intro --no-version)
-endforeach()
-list(JOIN comap_test_suites "," all_suites)
-add_test(NAME "comap_tests:outside any suite" COMMAND comap_tests "--test-suite-exclude=${all_suites}" --no-intro)
+include("${PROJECT_SOURCE_DIR}/cmake/comapTestSuites.cmake")
+comap_add_suite_tests(comap_tests ${comap_test_sources})
 
 # The layers point one way (README "Architecture"): no header includes a layer above its own.
 add_test(NAME comap_layers COMMAND "${CMAKE_COMMAND}" "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"

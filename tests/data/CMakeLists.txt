@@ -10,7 +10,8 @@ add_executable(comap_data_tests "${CMAKE_CURRENT_SOURCE_DIR}/../main.cpp" ${coma
 target_include_directories(comap_data_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/..")
 target_link_libraries(comap_data_tests PRIVATE comap::comap comap_warnings doctest::doctest)
 target_compile_definitions(comap_data_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")
-add_test(NAME comap_data_tests COMMAND comap_data_tests --no-intro --no-version)
+include("${PROJECT_SOURCE_DIR}/cmake/comapTestSuites.cmake")
+comap_add_suite_tests(comap_data_tests ${comap_data_test_sources})
 
 # The tool end to end on Dataset 7, each run as README and docs show it: `comap-mrclam` built
 # again from examples/comap_mrclam.cpp so that it is optimized here, checked by comap_map_test()

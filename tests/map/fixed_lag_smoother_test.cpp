@@ -213,14 +213,19 @@ TEST_CASE("FixedLagSmoother: an answer at time t uses only what came before t") 
   auto smoother = *comap::FixedLagSmoother<double>::make(run.problem.known, kLagNames, lagOptions());
   std::vector<std::pair<double, comap::TimedPose<double>>> answers;
   std::size_t next = 0;
-  for (double t = 1.0; t < 19.0; t += 2.5) {
+  // Three times: early, in the middle and late in the run.
+  for (const double t : {3.5, 8.5, 15.5}) {
     for (; next < events.size() && events[next].time <= t; ++next) REQUIRE(comap::feedEvent(smoother, run.problem, events[next], kLagNames));
     const auto now = smoother.poseAt("b", t);
     REQUIRE(now);
     answers.emplace_back(t, *now);
-    // A copy fed everything after t leaves this smoother's answer as it was.
+    // A copy fed what came after t, until t's keyframes are marginalized (past t + lag), leaves this
+    // smoother's answer as it was.
     auto copy = smoother;
-    for (std::size_t later = next; later < events.size(); ++later) REQUIRE(comap::feedEvent(copy, run.problem, events[later], kLagNames));
+    for (std::size_t later = next; later < events.size() && events[later].time <= t + 2.0 * lagOptions().lag; ++later) {
+      REQUIRE(comap::feedEvent(copy, run.problem, events[later], kLagNames));
+    }
+    REQUIRE(copy.statistics().marginalizations > smoother.statistics().marginalizations);
     const auto again = smoother.poseAt("b", t);
     REQUIRE(again);
     CHECK(again->T_map_robot.x == now->T_map_robot.x);

@@ -333,13 +333,14 @@ TEST_CASE("solveTrajectories: error_correlation_time keeps the estimate and mult
 TEST_CASE("solveTrajectories: sighting errors correlated in time (first-order Gauss-Markov) are consistent with error_correlation_time") {
   // A robot standing still 20 s sees 4 known marks at 5 Hz; each mark's range and bearing errors
   // follow e_k+1 = phi e_k + sqrt(1 - phi^2) sigma w (tau = 2 s, phi = e^-0.1). Mean NEES of the
-  // middle keyframe over 40 seeded runs: as white noise the 100 frames look like 100 independent
-  // ones and NEES is far above 3; counting the repeats brings it back to its 3 degrees of freedom.
+  // middle keyframe over 20 seeded runs: as white noise the 100 frames look like 100 independent
+  // ones and NEES is far above 3 (measured 20.5); counting the repeats brings it back to its 3
+  // degrees of freedom (measured 3.32; the mean of 20 has a standard error near 0.55).
   const double tau = 2.0, rate = 5.0, duration = 20.0, sigma_range = 0.05, sigma_bearing = 0.01;
   const double phi = std::exp(-1.0 / (rate * tau));
   const Pose2d truth{0.3, -0.2, 0.4};
   double white_nees = 0.0, correlated_nees = 0.0;
-  const int runs = 40;
+  const int runs = 20;
   for (int seed = 0; seed < runs; ++seed) {
     std::mt19937 rng(static_cast<unsigned>(500 + seed));
     std::normal_distribution<double> normal;

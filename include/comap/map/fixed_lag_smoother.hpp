@@ -1430,3 +1430,12 @@ Status feedEvent(FixedLagSmoother<Scalar>& smoother, const TrajectoryProblem<Sca
 }
 
 }  // namespace comap
+
+#ifdef COMAP_MAP_INSTANCE
+namespace comap {
+COMAP_MAP_INSTANCE class FixedLagSmoother<float>;
+COMAP_MAP_INSTANCE class FixedLagSmoother<double>;
+COMAP_MAP_INSTANCE std::vector<TrajectoryEvent> trajectoryEvents(const TrajectoryProblem<float>&);
+COMAP_MAP_INSTANCE std::vector<TrajectoryEvent> trajectoryEvents(const TrajectoryProblem<double>&);
+}  // namespace comap
+#endif

@@ -14,3 +14,4 @@
 #include <comap/map/ekf_localizer.hpp>
 #include <comap/map/map_solver.hpp>
 #include <comap/map/trajectory_solver.hpp>
+#include <comap/map/fixed_lag_smoother.hpp>
