@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstddef>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -60,6 +61,7 @@ void BM_FixedLagDataset7SplitA(benchmark::State& state) {
   comap::FixedLagOptions<double> options;
   options.trajectory = replay->options;
   options.lag = static_cast<double>(state.range(0));
+  options.bias_memory = state.range(1) > 0 ? static_cast<double>(state.range(1)) : std::numeric_limits<double>::infinity();
   std::vector<double> microseconds;
   microseconds.reserve(events.size());
   double median = 0.0, p99 = 0.0, worst = 0.0, heap_100 = 0.0, heap_300 = 0.0, heap_end = 0.0;
@@ -114,5 +116,5 @@ void BM_FixedLagDataset7SplitA(benchmark::State& state) {
 
 }  // namespace
 
-// Arg: the lag [s] (2: the default).
-BENCHMARK(BM_FixedLagDataset7SplitA)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
+// Args: the lag [s] and bias_memory [s] (0: infinity, every bias pair kept); 2 and 60 are the defaults.
+BENCHMARK(BM_FixedLagDataset7SplitA)->Args({2, 60})->Args({2, 0})->Unit(benchmark::kMillisecond)->Iterations(1);

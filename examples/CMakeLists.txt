@@ -208,6 +208,10 @@ comap_map_test(mrclam_malformed_noise_source PROGRAM comap-mrclam EXIT 2
                STDERR_HAS "Robot2_Measurement.dat:6:")
 comap_map_test(mrclam_track_with_solver PROGRAM comap-mrclam EXIT 2 ARGS --track --dataset . --solver ml STDOUT_EMPTY
                STDERR_HAS "--track takes no --solver")
+comap_map_test(mrclam_bias_memory_without_track PROGRAM comap-mrclam EXIT 2 ARGS --dataset . --bias-memory 30 STDOUT_EMPTY
+               STDERR_HAS "--online, --lag and --bias-memory go with --track")
+comap_map_test(mrclam_bias_memory_not_positive PROGRAM comap-mrclam EXIT 2 ARGS --track --online --dataset . --bias-memory 0
+               STDOUT_EMPTY STDERR_HAS "--bias-memory must be a positive number of seconds, or inf")
 # Its runs on the whole of MR.CLAM Dataset 7 are tested in an optimized build: tests/data.
 
 # The NAOqi example needs the SDK; examples/naoqi stops with a clear error when it is missing.

@@ -77,6 +77,8 @@ Options:
                    estimate it had at that time; its time per update (median, p99) and what
                    it held are printed on stderr
   --lag S          the online smoother's lag [s] (default 2)
+  --bias-memory S  the online smoother forgets a robot's sighting bias for a mark unseen
+                   this long [s] (default 60; inf keeps every one, as the batch does)
   --calibrate      print the noise model fitted on --dataset and stop
   -h, --help       print this help and exit
 
@@ -98,6 +100,7 @@ struct Arguments {
   bool track = false;
   bool online = false;
   double lag = 2.0;
+  double bias_memory = comap::FixedLagOptions<double>{}.bias_memory;
 };
 
 /// Parse the command line. @return the exit status to stop with (help printed, or a bad command
@@ -120,13 +123,17 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   app.add_flag("--track", arguments.track);
   app.add_flag("--online", arguments.online);
   app.add_option("--lag", arguments.lag);
+  app.add_option("--bias-memory", arguments.bias_memory);
   if (const auto stop = command_line.parse(argc, argv)) return stop;
   if (arguments.track && (app.count("--solver") > 0 || joint || arguments.calibrate || arguments.ellipses ||
                           !arguments.map_csv.empty())) {
     return command_line.fail("--track takes no --solver, --joint, --calibrate, --ellipses or --map-csv");
   }
-  if ((arguments.online || app.count("--lag") > 0) && !arguments.track) return command_line.fail("--online and --lag go with --track");
+  if ((arguments.online || app.count("--lag") > 0 || app.count("--bias-memory") > 0) && !arguments.track) {
+    return command_line.fail("--online, --lag and --bias-memory go with --track");
+  }
   if (!(arguments.lag > 0.0) || !std::isfinite(arguments.lag)) return command_line.fail("--lag must be a positive number of seconds");
+  if (!(arguments.bias_memory > 0.0)) return command_line.fail("--bias-memory must be a positive number of seconds, or inf");
   if (app.count("--split") > 0) {
     if (split == "A" || split == "a") {
       arguments.splits = {comap::io::MrclamSplit::kA};
@@ -434,6 +441,7 @@ int main(int argc, char** argv) try {
         comap::io::MrclamTrackOptions track_options = *options;
         track_options.online = arguments.online;
         track_options.online_lag = arguments.lag;
+        track_options.online_bias_memory = arguments.bias_memory;
         auto tracking = comap::io::trackMrclam(dataset, track_options);
         if (!tracking) {
           complain(comap::io::toString(tracking.error()));

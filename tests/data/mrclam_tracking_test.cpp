@@ -68,7 +68,9 @@ TEST_CASE("trackMrclam: Dataset 7 split A, every robot over the whole run, batch
   CHECK(batch.coverage95 >= 0.90);
   CHECK(batch.coverage95 <= 0.98);
   // Online: each sample scored with the fixed-lag smoother's estimate at its time (measured median
-  // 0.067 m, RMSE 0.112 m, heading 1.24 deg, coverage 0.932, map 0.023 m).
+  // 0.068 m, RMSE 0.116 m, heading 1.38 deg, coverage 0.936, map 0.036 m: each robot forgets its
+  // bias for a mark unseen for a minute, bias_memory; keeping every pair gives 0.067, 0.112,
+  // 1.24, 0.932 and 0.023 m, at 1.39 times the heap at 100 s instead of 1.11).
   CHECK(online.method == "online");
   CHECK(online.localized_fraction >= 0.95);
   CHECK(online.pos_median <= 0.10);
@@ -77,9 +79,9 @@ TEST_CASE("trackMrclam: Dataset 7 split A, every robot over the whole run, batch
   CHECK(online.coverage95 >= 0.88);
   CHECK(online.coverage95 <= 0.98);
   CHECK(online.map_mapped == 10);
-  CHECK(online.map_mean <= 0.030);
+  CHECK(online.map_mean <= 0.045);
   CHECK(online.pos_median <= 0.5 * ekf.pos_median);
-  // Above 1.3 times the batch median (1.46): see the next test, no causal estimate of this model gets there.
+  // Above 1.3 times the batch median (1.48): see the next test, no causal estimate of this model gets there.
   CHECK(online.pos_median <= 1.6 * batch.pos_median);
   const auto& cost = tracking.online;
   MESSAGE("online: " << cost.updates << " updates, median " << cost.median_us << " us, p99 " << cost.p99_us << " us");
@@ -88,6 +90,10 @@ TEST_CASE("trackMrclam: Dataset 7 split A, every robot over the whole run, batch
   CHECK(cost.statistics.window_keyframes < 100);  // bounded by the lag, not the run
 }
 
+}  // TEST_SUITE
+
+// Suites of their own, so that ctest runs them beside the others.
+TEST_SUITE("mrclam online causal") {
 TEST_CASE("FixedLagSmoother on Dataset 7: as good as the best causal estimate, the batch solved on the data up to each time" *
           doctest::skip(noDataset7())) {
   // solveTrajectories() on the prefix up to t, read at t, is the full-information estimate of the
@@ -157,10 +163,13 @@ TEST_CASE("FixedLagSmoother on Dataset 7: as good as the best causal estimate, t
   MESSAGE(online_errors.size() << " samples: online median " << online_median << ", causal batch " << causal_median << ", batch "
                                << batch_median);
   CHECK(online_errors.size() >= 50);
-  CHECK(online_median <= 1.1 * causal_median);  // measured 0.0563 against 0.0560
+  CHECK(online_median <= 1.1 * causal_median);  // measured 0.0511 against 0.0560 (0.0563 with every bias pair kept)
   CHECK(causal_median > batch_median);           // the future helps: 0.0470
 }
 
+}  // TEST_SUITE
+
+TEST_SUITE("mrclam tracking variants") {
 TEST_CASE("trackMrclam: Dataset 7 split A with every error taken as white, the ellipses too small" * doctest::skip(noDataset7())) {
   // The figure docs/trajectories.md compares against: the same estimate, marginals as white noise.
   const auto dataset = comap::io::readMrclamDataset(dataset7().string());

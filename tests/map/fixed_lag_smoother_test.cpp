@@ -207,6 +207,37 @@ TEST_CASE("FixedLagSmoother: with the lag, noisy data stay close to the batch on
   }
 }
 
+TEST_CASE("FixedLagSmoother: a bias pair unseen for bias_memory leaves the prior exactly, and memory with it") {
+  // Marginalizing a variable leaves the others' marginals as they were: right after a retirement
+  // the smoother that forgot the pair and the one that keeps every pair give the same poses and
+  // covariances, to rounding. Later (the pair seen again, from its prior) they may differ.
+  const LagRun run = lagRun(false, 29);
+  auto keeping = lagOptions();
+  keeping.bias_memory = std::numeric_limits<double>::infinity();
+  auto forgetting = lagOptions();
+  forgetting.bias_memory = 1.0;  // shorter than the lag: only the pairs no window keyframe uses
+  auto all = *comap::FixedLagSmoother<double>::make(run.problem.known, kLagNames, keeping);
+  auto recent = *comap::FixedLagSmoother<double>::make(run.problem.known, kLagNames, forgetting);
+  int compared = 0;
+  for (const auto& event : comap::trajectoryEvents(run.problem)) {
+    const long before = recent.statistics().biases_retired;
+    REQUIRE(comap::feedEvent(all, run.problem, event, kLagNames));
+    REQUIRE(comap::feedEvent(recent, run.problem, event, kLagNames));
+    if (recent.statistics().biases_retired == before || compared >= 3) continue;
+    for (const auto& name : kLagNames) {
+      const auto a = all.currentPose(name), b = recent.currentPose(name);
+      if (!a || !b) continue;
+      CHECK(std::hypot(a->T_map_robot.x - b->T_map_robot.x, a->T_map_robot.y - b->T_map_robot.y) < 1e-6);
+      CHECK(relativeDifference(b->covariance, a->covariance) < 1e-6);
+      ++compared;
+    }
+  }
+  CHECK(compared >= 2);
+  CHECK(recent.statistics().biases_retired > 0);
+  CHECK(all.statistics().biases_retired == 0);
+  CHECK(recent.statistics().prior_variables < all.statistics().prior_variables);
+}
+
 TEST_CASE("FixedLagSmoother: an answer at time t uses only what came before t") {
   const LagRun run = lagRun(false, 11);
   const auto events = comap::trajectoryEvents(run.problem);
@@ -342,6 +373,13 @@ TEST_CASE_TEMPLATE("FixedLagSmoother: bad input is a named error and leaves the 
   CHECK(comap::test::errorOf(comap::FixedLagSmoother<Scalar>::make(known, {"a"}, bad)) == comap::Error::kTimeOrder);
   bad.lag = std::nan("");
   CHECK(comap::test::errorOf(comap::FixedLagSmoother<Scalar>::make(known, {"a"}, bad)) == comap::Error::kNonFiniteInput);
+  bad = {};
+  bad.bias_memory = 0.0;
+  CHECK(comap::test::errorOf(comap::FixedLagSmoother<Scalar>::make(known, {"a"}, bad)) == comap::Error::kTimeOrder);
+  bad.bias_memory = std::nan("");
+  CHECK(comap::test::errorOf(comap::FixedLagSmoother<Scalar>::make(known, {"a"}, bad)) == comap::Error::kNonFiniteInput);
+  bad.bias_memory = std::numeric_limits<double>::infinity();
+  CHECK(comap::FixedLagSmoother<Scalar>::make(known, {"a"}, bad));
   auto smoother = *comap::FixedLagSmoother<Scalar>::make(known, {"a", "b"});
   comap::Odometry<Scalar> step;
   step.covariance = comap::Matrix3<Scalar>::Identity() * Scalar(1e-4);

@@ -244,6 +244,7 @@ struct MrclamTrackOptions {
   bool ekf = true;                         ///< also run the per-robot EKF baseline
   bool online = false;                     ///< also replay the run through FixedLagSmoother (method `online`)
   double online_lag = 2.0;                 ///< its lag [s]
+  double online_bias_memory = FixedLagOptions<double>{}.bias_memory;  ///< FixedLagOptions::bias_memory [s]
 };
 
 /// @brief MrclamTrackOptions for @p split with every noise model fitted on @p calibration (the
@@ -359,6 +360,7 @@ inline Result<std::vector<JointLandmark<double>>, ParseError> replayOnline(const
   FixedLagOptions<double> online;
   online.trajectory = options.solver;
   online.lag = options.online_lag;
+  online.bias_memory = options.online_bias_memory;
   auto smoother = FixedLagSmoother<double>::make(problem.known, names, online);
   if (!smoother) return ParseError{smoother.error(), dataset.folder, 0, 0, std::string("online: ") + toString(smoother.error())};
   const std::vector<TrajectoryEvent> events = trajectoryEvents(problem);

@@ -47,6 +47,12 @@ template <typename Scalar> struct FixedLagOptions {
   /// A frame or sighting waits for its robot's odometry to reach its time this long; past it the
   /// odometry counts as interrupted (the robot then needs a new fix) [s].
   double odometry_patience = 1.0;
+  /// A robot's sighting biases for a landmark it has not seen for this long leave the prior,
+  /// marginalized (the Schur complement, as keyframes); seen again, the pair starts from its prior
+  /// N(0, sigma^2), a bias constant over a visit, not over the run. Memory is then bounded by the
+  /// pairs seen in the last bias_memory seconds, not by every pair of the map; infinity keeps
+  /// every pair, as the batch does [s].
+  double bias_memory = 60.0;
 };
 
 /// What FixedLagSmoother holds and has done (its memory is bounded by these, not by the run).
@@ -60,6 +66,7 @@ struct FixedLagStatistics {
   long marginalizations = 0;
   long frames_used = 0, frames_before_fix = 0, frames_unused = 0;  ///< unused: across an odometry gap, none fixing
   long sightings_used = 0, sightings_unused = 0;  ///< unused: a robot not tracked at that time
+  long biases_retired = 0;  ///< robot-landmark bias pairs marginalized after bias_memory unseen
 };
 
 namespace detail {
@@ -176,7 +183,8 @@ template <typename Scalar> class FixedLagSmoother {
         !t.odometry_repeats.allFinite() || !std::isfinite(double(t.common_bearing_correlation))) {
       return Error::kNonFiniteInput;
     }
-    if (t.error_correlation_time < 0.0 || options.max_extrapolation < 0.0) return Error::kTimeOrder;
+    if (std::isnan(options.bias_memory)) return Error::kNonFiniteInput;  // infinity: every pair kept
+    if (t.error_correlation_time < 0.0 || options.max_extrapolation < 0.0 || !(options.bias_memory > 0.0)) return Error::kTimeOrder;
     if (!std::isfinite(t.fix_window) || !std::isfinite(t.initialization_gate_probability) || !std::isfinite(options.relative_cost_tolerance)) {
       return Error::kNonFiniteInput;
     }
@@ -646,7 +654,11 @@ template <typename Scalar> class FixedLagSmoother {
       if (!known_.contains(observation.id) && landmarks_.count(observation.id) == 0) {
         landmarks_[observation.id] = keyframe.pose * observation.p_robot;
       }
-      if (with_biases_ && biases_.count({r, observation.id}) == 0) addBias(r, observation.id);
+      if (with_biases_) {
+        if (biases_.count({r, observation.id}) == 0) addBias(r, observation.id);
+        const auto seen = bias_seen_.try_emplace({r, observation.id}, frame.time);
+        seen.first->second = std::max(seen.first->second, frame.time);
+      }
       if (tau() > 0.0) {
         series_[{r, observation.id}].insert(frame.time, tau());
         if (options_.trajectory.common_bearing_correlation > Scalar(0)) common_series_[r].insert(frame.time, tau());
@@ -1185,9 +1197,21 @@ template <typename Scalar> class FixedLagSmoother {
         keep.insert(keep.end(), {s, s + 1});
       }
     }
+    // Biases no staying keyframe uses, their pair unseen for bias_memory, are marginalized too.
+    std::map<std::pair<std::size_t, LandmarkId>, char> used_after;
+    for (std::size_t r = 0; r < robots_.size(); ++r) {
+      for (std::size_t k = 0; k < robots_[r].window.size(); ++k) {
+        if (leaving[r][k] != 0) continue;
+        for (const auto& observation : robots_[r].window[k].observations) used_after[{r, observation.id}] = 1;
+      }
+    }
+    std::vector<std::pair<std::size_t, LandmarkId>> retired;
     for (const auto& entry : biases_) {
       const int s = l.bias.at(entry.first);
-      if (touched[static_cast<std::size_t>(s)] != 0) {
+      if (used_after.count(entry.first) == 0 && bias_seen_.at(entry.first) < now_ - options_.bias_memory) {
+        retired.push_back(entry.first);
+        drop.insert(drop.end(), {s, s + 1});
+      } else if (touched[static_cast<std::size_t>(s)] != 0) {
         kept_variables.push_back({detail::LagVariable::kBias, entry.first.first, static_cast<std::uint64_t>(entry.first.second)});
         keep.insert(keep.end(), {s, s + 1});
       }
@@ -1228,6 +1252,11 @@ template <typename Scalar> class FixedLagSmoother {
     prior_x0_ = pick_vector(x, keep);
     prior_variables_ = std::move(kept_variables);
     ++prior_revision_;
+    for (const auto& pair : retired) {
+      biases_.erase(pair);
+      bias_seen_.erase(pair);
+    }
+    statistics_.biases_retired += static_cast<long>(retired.size());
     // The marginalized keyframes and their factors leave the window.
     std::vector<detail::LagSighting> sightings;
     for (const auto& s : sightings_) {
@@ -1365,6 +1394,7 @@ template <typename Scalar> class FixedLagSmoother {
   bool with_biases_ = false;
   Eigen::Vector2d bias_sigma_ = Eigen::Vector2d::Ones();
   std::map<std::pair<std::size_t, LandmarkId>, Vector2<double>> biases_;
+  std::map<std::pair<std::size_t, LandmarkId>, double> bias_seen_;  ///< the last frame time of each pair [s]
   std::vector<detail::LagRobot> robots_;
   std::vector<double> first_fix_;
   std::map<LandmarkId, Vector2<double>> landmarks_;
