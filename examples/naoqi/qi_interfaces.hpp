@@ -1,6 +1,8 @@
 // The Motion and Memory interfaces comap::naoqi::scanHeadSweeps needs, on libqi (NAOqi >= 2.5).
-// Part of the example, not of comap: written against the libqi documentation, not built here
-// (no SDK on comap's machines). Check the calls against your SDK before relying on them.
+// Part of the example, not of comap, and not built by CI (no SDK there). Every qi call here and in
+// two_robots.cpp was checked against libqi 4.0.5's headers (tag qi-framework-v4.0.5; README
+// "NAOqi" lists them): a syntax-only compile of both against those headers reports nothing in
+// these files (libqi 4.0.5 itself wants Boost ~1.83 and -std=gnu++17).
 #pragma once
 
 #include <comap/adapters/naoqi.hpp>
@@ -59,8 +61,10 @@ class QiLandmarkMemory {
     landmark_detection_.call<void>("subscribe", subscriber, period_ms, precision);
     try {
       event_ = memory_.call<qi::AnyObject>("subscriber", std::string("LandmarkDetected"));
+      // connect() returns qi::FutureSync<qi::SignalLink>: value() waits for the link (or throws).
       link_ = event_.connect("signal", boost::function<void(qi::AnyValue)>(
-                                           [on_value](qi::AnyValue value) { on_value(value); }));
+                                           [on_value](qi::AnyValue value) { on_value(value); }))
+                  .value();
     } catch (...) {
       landmark_detection_.call<void>("unsubscribe", subscriber);
       throw;
@@ -70,7 +74,7 @@ class QiLandmarkMemory {
   /// Stops the extractor even when disconnecting the signal throws, then rethrows.
   void unsubscribe(const std::string& subscriber) {
     try {
-      event_.disconnect(link_);
+      event_.disconnect(link_).value();  // qi::FutureSync<void>: waits, throws on failure
     } catch (...) {
       event_ = qi::AnyObject();
       landmark_detection_.call<void>("unsubscribe", subscriber);
@@ -84,7 +88,7 @@ class QiLandmarkMemory {
   qi::AnyObject memory_;
   qi::AnyObject landmark_detection_;
   qi::AnyObject event_;
-  qi::SignalLink link_{};
+  qi::SignalLink link_ = qi::SignalBase::invalidSignalLink;
 };
 
 }  // namespace naoqi_example
