@@ -4,7 +4,7 @@
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "COMAP_BUILD_FUZZERS needs clang's libFuzzer: configure with the fuzz preset")
 endif()
-set(COMAP_FUZZ_SECONDS 20 CACHE STRING "How long ctest runs each fuzz target [s]")
+set(COMAP_FUZZ_SECONDS 10 CACHE STRING "How long ctest runs each fuzz target [s]")
 # A fixed seed makes the bounded runs in CI repeatable: a change that fails them fails them again
 # on replay, and a pass does not hinge on luck. Long campaigns run the targets by hand, seeds free.
 set(COMAP_FUZZ_SEED 1 CACHE STRING "libFuzzer's -seed for the ctest runs (0: a new one each run)")

@@ -24,6 +24,8 @@ if(COMAP_TEST_HEADER_UNITS)
   add_library(comap_header_units OBJECT ${comap_header_units})
   target_link_libraries(comap_header_units PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings)
   target_precompile_headers(comap_header_units PRIVATE <Eigen/Core> <Eigen/Geometry>)
+  # A compile check, never linked or run: the sanitizers' instrumentation would only cost time.
+  target_compile_options(comap_header_units PRIVATE -fno-sanitize=all)
 endif()
 
 add_executable(comap_tests main.cpp ${comap_test_sources})
