@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -88,6 +89,9 @@ TEST_CASE("trackMrclam: Dataset 7 split A, every robot over the whole run, batch
   CHECK(cost.updates > 300000);
   CHECK(cost.statistics.pending == 0);
   CHECK(cost.statistics.window_keyframes < 100);  // bounded by the lag, not the run
+  // Bias pairs unseen for bias_memory left the prior: 121 variables at the end (185 keeping every pair).
+  CHECK(cost.statistics.biases_retired > 0);
+  CHECK(cost.statistics.prior_variables < 150);
 }
 
 }  // TEST_SUITE
@@ -111,6 +115,7 @@ TEST_CASE("FixedLagSmoother on Dataset 7: as good as the best causal estimate, t
   for (std::size_t r = 0; r < full.robots.size(); ++r) names.push_back(std::to_string(r));
   comap::FixedLagOptions<double> online_options;
   online_options.trajectory = options->solver;
+  online_options.bias_memory = std::numeric_limits<double>::infinity();  // every bias pair kept: the batch's model
   auto smoother = *comap::FixedLagSmoother<double>::make(full.known, names, online_options);
   auto solver = options->solver;
   solver.marginals = false;
@@ -163,7 +168,7 @@ TEST_CASE("FixedLagSmoother on Dataset 7: as good as the best causal estimate, t
   MESSAGE(online_errors.size() << " samples: online median " << online_median << ", causal batch " << causal_median << ", batch "
                                << batch_median);
   CHECK(online_errors.size() >= 50);
-  CHECK(online_median <= 1.1 * causal_median);  // measured 0.0511 against 0.0560 (0.0563 with every bias pair kept)
+  CHECK(online_median <= 1.1 * causal_median);  // measured 0.0563 against 0.0560 (0.0511 with the default bias_memory)
   CHECK(causal_median > batch_median);           // the future helps: 0.0470
 }
 

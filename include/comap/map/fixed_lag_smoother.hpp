@@ -47,11 +47,12 @@ template <typename Scalar> struct FixedLagOptions {
   /// A frame or sighting waits for its robot's odometry to reach its time this long; past it the
   /// odometry counts as interrupted (the robot then needs a new fix) [s].
   double odometry_patience = 1.0;
-  /// A robot's sighting biases for a landmark it has not seen for this long leave the prior,
-  /// marginalized (the Schur complement, as keyframes); seen again, the pair starts from its prior
-  /// N(0, sigma^2), a bias constant over a visit, not over the run. Memory is then bounded by the
-  /// pairs seen in the last bias_memory seconds, not by every pair of the map; infinity keeps
-  /// every pair, as the batch does [s].
+  /// A robot's sighting biases for a landmark it has not seen for this long (and that no keyframe
+  /// left in the window uses) leave the prior, marginalized (the Schur complement, as keyframes);
+  /// seen again, the pair starts from its prior N(0, sigma^2): a bias constant over a visit, not
+  /// over the run. The prior, the solver's matrices and their caches are then bounded by the
+  /// pairs seen in the last bias_memory seconds, not by every pair of the map (a few bytes per
+  /// pair ever seen remain); infinity keeps every pair, as the batch does [s].
   double bias_memory = 60.0;
 };
 
