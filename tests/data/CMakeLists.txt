@@ -12,6 +12,10 @@ target_link_libraries(comap_data_tests PRIVATE comap::comap comap_warnings docte
 target_compile_definitions(comap_data_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")
 include("${PROJECT_SOURCE_DIR}/cmake/comapTestSuites.cmake")
 comap_add_suite_tests(comap_data_tests ${comap_data_test_sources})
+# What the data tests need, built by the `data` build preset (the benchmarks are not: the dev
+# build compiles them, and they are run by hand, `cmake --workflow --preset bench`).
+add_custom_target(comap_data)
+add_dependencies(comap_data comap_data_tests)
 
 # The tool end to end on Dataset 7, each run as README and docs show it: `comap-mrclam` built
 # again from examples/comap_mrclam.cpp so that it is optimized here, checked by comap_map_test()
@@ -22,6 +26,7 @@ if(EXISTS "${dataset7}/Barcodes.dat")
   add_executable(comap_data_mrclam "${PROJECT_SOURCE_DIR}/examples/comap_mrclam.cpp")
   target_include_directories(comap_data_mrclam PRIVATE "${PROJECT_SOURCE_DIR}/examples")
   target_link_libraries(comap_data_mrclam PRIVATE comap::comap comap_warnings CLI11::CLI11)
+  add_dependencies(comap_data comap_data_mrclam)
   # The whole run of every robot, batch beside the EKF baseline, and the trajectories' picture.
   comap_map_test(mrclam_track PROGRAM comap_data_mrclam TEST_PREFIX comap_data_ EXIT 0
                  ARGS --track --dataset "${dataset7}" --format csv --svg track.svg FILE track.svg
