@@ -262,7 +262,7 @@ TEST_CASE_TEMPLATE("readMapCsv names the file, line and column of each error", S
       {"Robot,a,1,2,0\nRobot,a,3,4,0\n", comap::Error::kDuplicateId, 3, 7},
       {"KnownLandmark,0,1,2,-\n", comap::Error::kInvalidId, 2, 15},
       {"KnownLandmark,4,1,2,-\nUnknownLandmark,4,1,2,-\n", comap::Error::kDuplicateId, 3, 17},
-      {"UnknownLandmark,4,1,2,0.5\n", comap::Error::kMalformedInput, 2, 23},
+      {"UnknownLandmark,4,1,2,north\n", comap::Error::kMalformedInput, 2, 23},
   };
   for (const Case& c : cases) {
     CAPTURE(c.text);

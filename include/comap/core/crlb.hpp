@@ -57,12 +57,13 @@ template <typename Scalar> struct NaomarkModel {
 /// @brief Cramer-Rao bound of (x, y, heading) at pose @p T from correspondences whose noise-free
 /// robot-frame points and covariances are given: I^-1 with I = sum J_i^T J_i (poseInformation),
 /// by covarianceFromInformation's equilibrated Cholesky.
-/// @return kTooFewLandmarks (< 2), the errors of checkCorrespondence, or kDegenerateGeometry
+/// Oriented correspondences add their heading information (poseInformation).
+/// @return kTooFewLandmarks (< 2, none oriented), the errors of checkCorrespondence, or kDegenerateGeometry
 /// (singular information: a pivot of the equilibrated information below 1e3 eps)
 template <typename Scalar>
 Result<Matrix3<Scalar>> poseCovarianceBound(const std::vector<Correspondence<Scalar>>& correspondences,
                                             const Pose2<Scalar>& T) {
-  if (correspondences.size() < 2) return Error::kTooFewLandmarks;
+  if (const Status enough = checkPoseCount(correspondences); !enough) return enough.error();
   if (!T.isFinite()) return Error::kNonFiniteInput;
   for (const auto& c : correspondences) {
     if (const Status valid = checkCorrespondence(c); !valid) return valid.error();

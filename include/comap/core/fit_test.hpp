@@ -12,6 +12,7 @@
 #include <comap/core/pose_estimate.hpp>
 #include <comap/core/result.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -100,18 +101,21 @@ Result<PoseEstimate<Scalar>> fitOf(const std::vector<Correspondence<Scalar>>& co
 /// against the chi-square quantile of options.probability with 2 n - 3 degrees of freedom. For
 /// 2 landmarks this is the test of their distance apart, seen against the map; for more, the
 /// observation that misses most by leave-one-out is named.
-/// @return kTooFewLandmarks (n < 2), or the ML solve's errors
+/// An oriented correspondence adds one degree of freedom (its heading residual).
+/// @return kTooFewLandmarks (n < 2, none oriented), or the ML solve's errors
 template <typename Scalar>
 Result<FitTest<Scalar>> testFit(const std::vector<Correspondence<Scalar>>& correspondences,
                                 const std::optional<Pose2<Scalar>>& start = std::nullopt,
                                 const FitTestOptions& options = {}) {
   const std::size_t n = correspondences.size();
-  if (n < 2) return Error::kTooFewLandmarks;
+  if (const Status enough = checkPoseCount(correspondences); !enough) return enough.error();
   const auto fit = detail::fitOf(correspondences, start);
   if (!fit) return fit.error();
   FitTest<Scalar> test;
-  test.dof = 2 * static_cast<int>(n) - 3;
+  const auto oriented = std::count_if(correspondences.begin(), correspondences.end(), [](const auto& c) { return c.oriented; });
+  test.dof = 2 * static_cast<int>(n) + static_cast<int>(oriented) - 3;
   test.cost = fit->cost;
+  if (test.dof == 0) return test;  // one oriented landmark: the pose fits it exactly, nothing to test
   test.p_value = chiSquareUpperTail(static_cast<double>(fit->cost), test.dof);
   test.consistent = !options.enabled || test.p_value >= 1.0 - options.probability;
   if (test.consistent) return test;

@@ -4,6 +4,7 @@
 /// covariance (no other code in comap inverts a 2x2 covariance).
 #pragma once
 
+#include <comap/core/angles.hpp>
 #include <comap/core/pose2.hpp>
 #include <comap/core/small_matrix.hpp>
 #include <comap/core/types.hpp>
@@ -271,6 +272,19 @@ void addWhitenedResidual(PoseNormalEquations<Scalar>& equations, const Pose2<Sca
     equations.gradient(1) += j1 * z;
     equations.gradient(2) += j2 * z;
   }
+}
+
+/// @brief Adds the whitened heading residual of an oriented correspondence to @p equations:
+/// z = wrap(heading + yaw_robot - yaw_map) / sigma, J = (0, 0, 1 / sigma), sigma^2 = yaw_variance
+/// (the landmark's yaw in the robot frame is yaw_map - heading). Nothing for one not oriented.
+template <typename Scalar, typename Oriented>
+void addHeadingResidual(PoseNormalEquations<Scalar>& equations, Scalar heading, const Oriented& c) {
+  if (!c.oriented) return;
+  const Scalar inverse_variance = Scalar(1) / c.yaw_variance;
+  const Scalar error = wrapAngle(heading + c.yaw_robot - c.yaw_map);
+  equations.cost += error * error * inverse_variance;
+  equations.i22 += inverse_variance;
+  equations.gradient(2) += error * inverse_variance;
 }
 
 }  // namespace comap

@@ -65,6 +65,7 @@ template <typename Scalar> class WhitenedCorrespondences {
                                                 : informationSqrt(pointResidualCovariance(
                                                       local_pose, correspondence.cov_robot, correspondence.cov_map));
       addWhitenedResidual(equations, local_pose, c, s, p_local_[k], correspondence.p_robot, root);
+      addHeadingResidual(equations, local_pose.heading, correspondence);  // the centre does not turn
     }
     return equations;
   }
@@ -201,9 +202,11 @@ Result<PoseEstimate<Scalar>> maximumLikelihoodValidated(const std::vector<Corres
 ///   sum_i e_i^T W_i e_i,  e_i = R^T (g_i - t) - l_i,  W_i = (cov_robot_i + R^T cov_map_i R)^-1
 /// (the whitened residuals of measurement.hpp),
 /// the negative log-likelihood of l_i = R^T (g_i - t) + n_i (notes/estimation.md, section 3.3),
+/// plus wrap(heading + yaw_robot_i - yaw_map_i)^2 / yaw_variance_i for each oriented one,
 /// with step halving when a step raises the cost. cov_pose is the inverse Gauss-Newton information
 /// sum J^T W J at the solution; cost the final Mahalanobis sum; iterations the steps taken.
-/// @return kTooFewLandmarks (n < 2), kNonFiniteInput, kInvalidCovariance, kCoincidentLandmarks
+/// @return kTooFewLandmarks (n < 2, none oriented: checkPoseCount), kNonFiniteInput,
+/// kInvalidCovariance, kBearingOutOfRange (an oriented one's yaw beyond pi), kCoincidentLandmarks
 /// (an information with a zero diagonal entry: every landmark at the robot), kDegenerateGeometry
 /// (an information singular to rounding, or checkGeometry), kNoConvergence (max_iterations
 /// without a step below step_sigmas)
@@ -211,7 +214,7 @@ template <typename Scalar>
 Result<PoseEstimate<Scalar>> refinePose(const std::vector<Correspondence<Scalar>>& correspondences,
                                         const Pose2<Scalar>& initial, const RefineOptions<Scalar>& options = {}) {
   static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
-  if (correspondences.size() < 2) return Error::kTooFewLandmarks;
+  if (const Status enough = checkPoseCount(correspondences); !enough) return enough.error();
   for (const auto& c : correspondences) {
     if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
   }
@@ -223,7 +226,7 @@ Result<PoseEstimate<Scalar>> refinePose(const std::vector<Correspondence<Scalar>
 template <typename Scalar>
 Result<PoseEstimate<Scalar>> solvePoseMaximumLikelihood(const std::vector<Correspondence<Scalar>>& correspondences,
                                                         const RefineOptions<Scalar>& options = {}) {
-  if (correspondences.size() < 2) return Error::kTooFewLandmarks;
+  if (const Status enough = checkPoseCount(correspondences); !enough) return enough.error();
   for (const auto& c : correspondences) {
     if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
   }

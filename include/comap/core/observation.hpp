@@ -1,5 +1,6 @@
 /// @file
-/// Observation: the one currency between sensors and estimators (id, robot-frame point, covariance).
+/// Observation: the one currency between sensors and estimators (id, robot-frame point, covariance,
+/// and for an oriented landmark such as an AprilTag its yaw in the robot frame).
 #pragma once
 
 #include <comap/core/result.hpp>
@@ -14,13 +15,27 @@ namespace comap {
 
 /// A landmark seen by a robot: its id, its position in the robot frame (x forward, y left) [m] and
 /// the 2x2 covariance of that position [m^2]. Naomarks, range-bearing sensors and CSV rows all
-/// produce Observations; every solver takes them.
+/// produce Observations; every solver takes them. An oriented landmark (a tag on a wall: the
+/// direction of its normal in the floor plane) may also be seen with its yaw in the robot frame
+/// [rad, in (-pi, pi]] and that yaw's variance [rad^2], independent of the point's error.
 template <typename Scalar> struct Observation {
   static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
 
   LandmarkId id = 0;
   Vector2<Scalar> p_robot = Vector2<Scalar>::Zero();
   Matrix2<Scalar> covariance = Matrix2<Scalar>::Identity();
+  bool oriented = false;              ///< yaw and yaw_variance hold a measurement
+  Scalar yaw = Scalar(0);             ///< the landmark's yaw in the robot frame [rad]
+  Scalar yaw_variance = Scalar(0);    ///< [rad^2], > 0 when oriented
+
+  /// This observation with a measured yaw [rad] of variance @p variance [rad^2].
+  Observation withYaw(Scalar measured_yaw, Scalar variance) const {
+    Observation oriented_observation = *this;
+    oriented_observation.oriented = true;
+    oriented_observation.yaw = measured_yaw;
+    oriented_observation.yaw_variance = variance;
+    return oriented_observation;
+  }
 
   /// A point with isotropic standard deviation sigma [m]: covariance = sigma^2 I.
   static Observation fromPoint(LandmarkId id, const Vector2<Scalar>& p_robot, Scalar sigma) {
@@ -46,7 +61,7 @@ template <typename Scalar> struct Observation {
   }
 
   template <typename Other> Observation<Other> cast() const {
-    return {id, p_robot.template cast<Other>(), covariance.template cast<Other>()};
+    return {id, p_robot.template cast<Other>(), covariance.template cast<Other>(), oriented, Other(yaw), Other(yaw_variance)};
   }
 };
 
@@ -67,11 +82,25 @@ template <typename Scalar> Status checkCovariance(const Matrix2<Scalar>& covaria
   return {};
 }
 
-/// @brief Is @p observation usable by an estimator: finite point, valid covariance?
-/// @return kNonFiniteInput or kInvalidCovariance
+/// @brief Is a measured yaw usable: finite, in [-pi, pi] (beyond: almost surely degrees), its
+/// variance finite and > 0 (@p allow_zero: >= 0, a surveyed landmark's)?
+/// @return kNonFiniteInput, kBearingOutOfRange or kInvalidCovariance
+template <typename Scalar> Status checkYaw(Scalar yaw, Scalar variance, bool allow_zero = false) {
+  if (!std::isfinite(yaw) || !std::isfinite(variance)) return Error::kNonFiniteInput;
+  const Scalar pi_bound = Scalar(3.14159265358979323846) * (Scalar(1) + std::numeric_limits<Scalar>::epsilon());
+  if (!(std::abs(yaw) <= pi_bound)) return Error::kBearingOutOfRange;
+  if (!(variance > Scalar(0) || (allow_zero && variance == Scalar(0)))) return Error::kInvalidCovariance;
+  return {};
+}
+
+/// @brief Is @p observation usable by an estimator: finite point, valid covariance, and when
+/// oriented a valid yaw (checkYaw)?
+/// @return kNonFiniteInput, kInvalidCovariance or kBearingOutOfRange
 template <typename Scalar> Status checkObservation(const Observation<Scalar>& observation) {
   if (!observation.p_robot.allFinite()) return Error::kNonFiniteInput;
-  return checkCovariance(observation.covariance);
+  if (const Status valid = checkCovariance(observation.covariance); !valid) return valid.error();
+  if (observation.oriented) return checkYaw(observation.yaw, observation.yaw_variance);
+  return {};
 }
 
 /// @brief Is a range-bearing measurement plausible: finite, range > 0, bearing in [-pi, pi]

@@ -91,18 +91,21 @@ Eigen::Matrix<Scalar, N, N> covarianceFromInformation(const Eigen::Matrix<Scalar
 
 /// @brief Fisher information of (x, y, heading): I = sum J_i^T J_i over the whitened residuals of
 /// the correspondences (whitenedPointResidual: J_i = A_i [-R^T | -S R^T (g_i - t)],
-/// A_i^T A_i = (cov_robot_i + R^T cov_map_i R)^-1; notes/estimation.md, section 3.3).
+/// A_i^T A_i = (cov_robot_i + R^T cov_map_i R)^-1; notes/estimation.md, section 3.3), plus
+/// 1 / yaw_variance on the heading for each oriented one (addHeadingResidual).
 template <typename Scalar>
 Matrix3<Scalar> poseInformation(const std::vector<Correspondence<Scalar>>& correspondences, const Pose2<Scalar>& T) {
   Matrix3<Scalar> information = Matrix3<Scalar>::Zero();
   for (const auto& c : correspondences) {
     information += gram(whitenedPointResidual(T, c.p_map, c.p_robot, c.cov_robot, c.cov_map).d_pose);
+    if (c.oriented) information(2, 2) += Scalar(1) / c.yaw_variance;
   }
   return information;
 }
 
 /// @brief Fill cov_pose, rms_residual (sqrt of the mean |e|^2 [m]) and cost (sum |z|^2, the
-/// squared Mahalanobis residuals) of @p estimate from the correspondences it used.
+/// squared Mahalanobis residuals, the oriented ones' heading residuals included) of @p estimate
+/// from the correspondences it used.
 template <typename Scalar>
 void fillPoseQuality(const std::vector<Correspondence<Scalar>>& used, PoseEstimate<Scalar>& estimate) {
   const Pose2<Scalar>& T = estimate.T_map_robot;
@@ -116,6 +119,10 @@ void fillPoseQuality(const std::vector<Correspondence<Scalar>>& used, PoseEstima
     squared += residual.error.squaredNorm();
     cost += whitened.z.squaredNorm();
     information += gram(whitened.d_pose);
+    PoseNormalEquations<Scalar> heading;
+    addHeadingResidual(heading, T.heading, c);
+    cost += heading.cost;
+    information(2, 2) += heading.i22;
   }
   estimate.num_used = static_cast<int>(used.size());
   estimate.rms_residual = used.empty() ? Scalar(0) : std::sqrt(squared / Scalar(used.size()));

@@ -46,11 +46,22 @@ template <typename Scalar> double closedFormWeight(const Correspondence<Scalar>&
   return 2.0 / (static_cast<double>(c.cov_robot.trace()) + static_cast<double>(c.cov_map.trace()));
 }
 
-/// The closed form over anything with p_robot, p_map and a closedFormWeight().
+/// A heading measured directly (an oriented correspondence): its information kappa = 1 / variance
+/// and the heading phi = yaw_map - yaw_robot; kappa 0 for a point alone.
+struct DirectHeading {
+  double kappa = 0.0, phi = 0.0;
+};
+template <typename Scalar> DirectHeading directHeading(const WeightedPointPair<Scalar>&) { return {}; }
+template <typename Scalar> DirectHeading directHeading(const Correspondence<Scalar>& c) {
+  if (!c.oriented) return {};
+  return {1.0 / static_cast<double>(c.yaw_variance), static_cast<double>(c.yaw_map) - static_cast<double>(c.yaw_robot)};
+}
+
+/// The closed form over anything with p_robot, p_map, a closedFormWeight() and a directHeading().
 template <typename Scalar, typename Pair>
 Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, const GeometryGate& gate) {
   const std::size_t n = pairs.size();
-  if (n < 2) return Error::kTooFewLandmarks;
+  if (n == 0) return Error::kTooFewLandmarks;
   using V = Vector2<detail::Wide<Scalar>>;
   const V l0 = pairs.front().p_robot.template cast<double>();
   const V g0 = pairs.front().p_map.template cast<double>();
@@ -60,7 +71,14 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   V sum_ab = V::Zero();        // (sum w a_x b_x, sum w a_y b_y)
   V sum_ab_swapped = V::Zero();  // (sum w a_x b_y, sum w a_y b_x)
   V sum_aa = V::Zero(), sum_bb = V::Zero();
+  double sum_kappa = 0.0;
+  V sum_heading = V::Zero();  // sum kappa (cos phi, sin phi) of the headings measured directly
   for (const auto& pair : pairs) {
+    const DirectHeading direct = directHeading(pair);
+    if (direct.kappa > 0.0) {
+      sum_kappa += direct.kappa;
+      sum_heading += direct.kappa * V(std::cos(direct.phi), std::sin(direct.phi));
+    }
     const double w = closedFormWeight(pair);
     const V a = pair.p_robot.template cast<double>() - l0;
     const V b = pair.p_map.template cast<double>() - g0;
@@ -76,12 +94,16 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
     sum_bb += wb.cwiseProduct(b);
   }
   const double checksum = sum_w + sum_a.sum() + sum_b.sum() + sum_ab.sum() + sum_ab_swapped.sum() + sum_aa.sum() + sum_bb.sum();
-  if (!std::isfinite(checksum)) return Error::kNonFiniteInput;
+  if (!std::isfinite(checksum) || !std::isfinite(sum_kappa + sum_heading.sum())) return Error::kNonFiniteInput;
   if (!(min_w > 0.0) || !std::isfinite(sum_w)) return Error::kInvalidCovariance;
+  const bool oriented = sum_kappa > 0.0;
+  if (n < 2 && !oriented) return Error::kTooFewLandmarks;
   // W times the centred sums a . b and a x b, without a division, so that atan2 (the slowest
-  // step) starts at once: the heading is atan2(W cross, W dot).
-  const double dot_w = sum_w * sum_ab.sum() - sum_a.dot(sum_b);
-  const double cross_w = sum_w * (sum_ab_swapped.x() - sum_ab_swapped.y()) - (sum_a.x() * sum_b.y() - sum_a.y() * sum_b.x());
+  // step) starts at once: the heading is atan2(W cross, W dot). A heading measured directly adds
+  // kappa (cos phi, sin phi): its cost kappa (phi - h)^2 ~ 2 kappa (1 - cos(phi - h)).
+  const double dot_w = sum_w * (sum_ab.sum() + sum_heading.x()) - sum_a.dot(sum_b);
+  const double cross_w = sum_w * (sum_ab_swapped.x() - sum_ab_swapped.y() + sum_heading.y()) -
+                         (sum_a.x() * sum_b.y() - sum_a.y() * sum_b.x());
   double heading = atan2ByAtan(cross_w, dot_w);
   const double inv_w = 1.0 / sum_w;  // three divisions in all: 1 / W, 1 / |(dot, cross)|, 1 / S
   const V mean_a = sum_a * inv_w;
@@ -93,10 +115,10 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   // Coincident: the weighted spread is at the level of rounding of the shifted coordinates.
   const double eps = std::numeric_limits<Scalar>::epsilon();
   const double tolerance = 16.0 * eps * (sum_aa.sum() + sum_bb.sum()) + std::numeric_limits<double>::min();
-  if (!(spread_robot > tolerance) || !(spread_map > tolerance)) return Error::kCoincidentLandmarks;
+  if (!oriented && (!(spread_robot > tolerance) || !(spread_map > tolerance))) return Error::kCoincidentLandmarks;
   const double length = std::sqrt(dot * dot + cross * cross);
   if (!(length > 0.0)) return Error::kDegenerateGeometry;
-  const double inv_spread = 1.0 / spread_robot;
+  const double inv_spread = 1.0 / (std::max(spread_robot, 0.0) + sum_kappa);  // the heading's information
   const double max_sigma = static_cast<double>(gate.max_heading_sigma);
   if (!(max_sigma >= 0.0 && inv_spread <= max_sigma * max_sigma)) return Error::kDegenerateGeometry;
   const double inv_length = 1.0 / length;
@@ -109,7 +131,7 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   Result<PoseEstimate<Scalar>> result = PoseEstimate<Scalar>{};  // filled in place, returned without a copy
   PoseEstimate<Scalar>& estimate = *result;
   estimate.T_map_robot = {Scalar(t.x()), Scalar(t.y()), Scalar(heading)};
-  const double cost = std::max(0.0, spread_robot + spread_map - 2.0 * length);
+  const double cost = std::max(0.0, spread_robot + spread_map + 2.0 * sum_kappa - 2.0 * length);
   estimate.cost = Scalar(cost);
   estimate.rms_residual = Scalar(std::sqrt(cost * inv_w));
   estimate.num_used = static_cast<int>(n);
@@ -133,9 +155,13 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
 ///   Var(heading) = 1 / S,  Cov(t) = I / W + v v^T / S,  Cov(t, heading) = -v / S,
 /// S = sum w |a_i|^2, W = sum w, v = R [0 -1; 1 0] l_bar (notes/estimation.md, section 3.3);
 /// cost = sum w |r_i|^2 at the optimum, rms_residual = sqrt(cost / W). Exact (ML) for isotropic
-/// noise; with range-bearing noise it starts refinePose().
-/// @return kTooFewLandmarks (n < 2), kNonFiniteInput, kInvalidCovariance (a weight <= 0 or not
-/// finite), kCoincidentLandmarks (all robot-frame points, or all map points, at one point),
+/// noise; with range-bearing noise it starts refinePose(). Oriented correspondences (their
+/// heading phi = yaw_map - yaw_robot measured with information kappa = 1 / yaw_variance) add
+/// kappa (cos phi, sin phi) to (dot, cross) and kappa to S, so that one oriented landmark alone
+/// gives the pose: heading phi, t = g - R l.
+/// @return kTooFewLandmarks (n < 2 and none oriented), kNonFiniteInput, kInvalidCovariance (a
+/// weight <= 0 or not finite), kCoincidentLandmarks (all robot-frame points, or all map points, at
+/// one point, none oriented),
 /// kDegenerateGeometry (heading sigma above gate.max_heading_sigma)
 template <typename Scalar>
 Result<PoseEstimate<Scalar>> solvePose2(const std::vector<WeightedPointPair<Scalar>>& pairs, const GeometryGate& gate = {}) {
@@ -149,7 +175,7 @@ Result<PoseEstimate<Scalar>> solvePose2(const std::vector<WeightedPointPair<Scal
 template <typename Scalar>
 Result<PoseEstimate<Scalar>> solvePose2(const std::vector<Correspondence<Scalar>>& correspondences,
                                         const GeometryGate& gate = {}) {
-  if (correspondences.size() < 2) return Error::kTooFewLandmarks;
+  if (const Status enough = checkPoseCount(correspondences); !enough) return enough.error();
   for (const auto& c : correspondences) {
     if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
   }

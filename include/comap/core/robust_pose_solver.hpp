@@ -70,11 +70,19 @@ template <typename Scalar> class PoseGate {
   explicit PoseGate(const Pose2<Scalar>& pose, const Matrix3<Scalar>* cov_pose = nullptr)
       : pose_(pose), cos_(std::cos(pose.heading)), sin_(std::sin(pose.heading)), cov_pose_(cov_pose) {}
 
+  /// The point's d^2 (2 degrees of freedom); for an oriented correspondence the larger of it and
+  /// its heading's d_h^2 (1 degree) mapped to the 2-degree value of equal probability,
+  /// -2 ln erfc(sqrt(d_h^2 / 2)), so that one gate serves both.
   Scalar operator()(const Correspondence<Scalar>& c) const {
     const PointResidual<Scalar> residual = pointResidual(pose_, cos_, sin_, c.p_map, c.p_robot);
     Matrix2<Scalar> covariance = pointResidualCovariance(pose_, c.cov_robot, c.cov_map);
     if (cov_pose_ != nullptr) covariance += congruence(residual.d_pose, *cov_pose_);
-    return mahalanobisSquared(residual.error, covariance);
+    const Scalar d2 = mahalanobisSquared(residual.error, covariance);
+    if (!c.oriented) return d2;
+    const double error = double(wrapAngle(pose_.heading + c.yaw_robot - c.yaw_map));
+    const double variance = double(c.yaw_variance) + (cov_pose_ != nullptr ? double((*cov_pose_)(2, 2)) : 0.0);
+    const double heading_d2 = -2.0 * std::log(std::erfc(std::sqrt(0.5 * error * error / variance)));
+    return std::max(d2, Scalar(std::min(heading_d2, double(std::numeric_limits<Scalar>::max()))));
   }
 
  private:
@@ -100,6 +108,15 @@ bool pairPose(const Correspondence<Scalar>& a, const Correspondence<Scalar>& b, 
   pose.x = t.x();
   pose.y = t.y();
   return true;
+}
+
+/// The pose one oriented correspondence gives: heading yaw_map - yaw_robot, t = g - R l.
+template <typename Scalar> Pose2<Scalar> orientedPose(const Correspondence<Scalar>& c) {
+  Pose2<Scalar> pose{Scalar(0), Scalar(0), wrapAngle(c.yaw_map - c.yaw_robot)};
+  const Vector2<Scalar> t = c.p_map - product(pose.rotation(), c.p_robot);
+  pose.x = t.x();
+  pose.y = t.y();
+  return pose;
 }
 
 /// A consensus: its members, its ML fit and its truncated cost sum min(d_i^2, gate).
@@ -271,21 +288,11 @@ Result<PoseEstimate<Scalar>> solveRobustValidated(const std::vector<Corresponden
   std::size_t needed_draws = max_draws;
   std::size_t best_raw_count = 0;
   detail::Consensus<Scalar> best;
-  for (std::size_t draw = 0; draw < std::min(max_draws, needed_draws); ++draw) {
-    if (exhaustive) {
-      if (++j == n) j = ++i + 1;
-    } else {
-      do {
-        i = pick(rng);
-        j = pick(rng);
-      } while (i == j);
-    }
-    Pose2<Scalar> pose;
-    if (!detail::pairPose(correspondences[i], correspondences[j], pose)) continue;
+  const auto hypothesis = [&](const Pose2<Scalar>& pose) {
     std::size_t count = 0;
     const detail::PoseGate<Scalar> gate_at(pose);
     for (const auto& c : correspondences) count += static_cast<std::size_t>(gate_at(c) <= gate);
-    if (count < 2 || count < best_raw_count) continue;
+    if (count < 2 || count < best_raw_count) return;
     best_raw_count = count;
     auto consensus = optimizeConsensus(correspondences, roots, pose, gate, options.refine);
     growConsensus(correspondences, roots, consensus, gate, options.refine);
@@ -299,6 +306,22 @@ Result<PoseEstimate<Scalar>> solveRobustValidated(const std::vector<Corresponden
         }
       }
     }
+  };
+  // An oriented landmark proposes a pose on its own (heading yaw_map - yaw_robot), before the pairs.
+  for (const auto& c : correspondences) {
+    if (c.oriented) hypothesis(detail::orientedPose(c));
+  }
+  for (std::size_t draw = 0; draw < std::min(max_draws, needed_draws); ++draw) {
+    if (exhaustive) {
+      if (++j == n) j = ++i + 1;
+    } else {
+      do {
+        i = pick(rng);
+        j = pick(rng);
+      } while (i == j);
+    }
+    Pose2<Scalar> pose;
+    if (detail::pairPose(correspondences[i], correspondences[j], pose)) hypothesis(pose);
   }
   if (!accepted(best)) return Error::kInconsistentObservations;
   return withRejected(best);
@@ -317,7 +340,9 @@ Result<PoseEstimate<Scalar>> solveRobustValidated(const std::vector<Corresponden
 /// 3. the largest settled consensus wins (ties: lower truncated Mahalanobis cost); it is accepted
 ///    with at least min_consensus members and a strict majority; the others are listed in `rejected`.
 /// With 3 known landmarks and one misread the consensus is a bare pair, so the answer is
-/// kInconsistentObservations, not a guess; with 4 or more the misread is identified.
+/// kInconsistentObservations, not a guess; with 4 or more the misread is identified. An oriented
+/// correspondence also proposes the pose it gives alone, and is gated on its heading too
+/// (PoseGate).
 /// The work is done relative to the landmarks' centroid (MapCentre), so that the gates and the
 /// hypotheses lose nothing to map coordinates far from the origin.
 /// @return the errors of refinePose(), or kInconsistentObservations
@@ -326,7 +351,7 @@ Result<PoseEstimate<Scalar>> solvePoseRobust(const std::vector<Correspondence<Sc
                                              const RobustOptions<Scalar>& options = {}) {
   static_assert(detail::kIsSupportedScalar<Scalar>, "comap: Scalar must be float or double");
   const std::size_t n = correspondences.size();
-  if (n < 2) return Error::kTooFewLandmarks;
+  if (const Status enough = checkPoseCount(correspondences); !enough) return enough.error();
   for (const auto& c : correspondences) {
     if (const Status valid = checkCorrespondence(c); !valid) return valid.error();
   }

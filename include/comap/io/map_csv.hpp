@@ -37,11 +37,14 @@ template <typename Scalar> struct MapCsvRobot {
 };
 
 /// A landmark row of a map CSV file: its id, map position and, when the file has them, the
-/// standard deviations of x and y [m].
+/// standard deviations of x and y [m]; an oriented landmark's yaw [rad] (the Orientation column)
+/// and that yaw's standard deviation (SigmaOrientation).
 template <typename Scalar> struct MapCsvLandmark {
   LandmarkId id = 0;
   Vector2<Scalar> p_map = Vector2<Scalar>::Zero();
   std::optional<Vector2<Scalar>> sigma;
+  std::optional<Scalar> yaw;
+  std::optional<Scalar> yaw_sigma;
 };
 
 /// The rows of a map CSV file by type, each in file order.
@@ -57,8 +60,8 @@ struct MapCsvOptions {
   /// reads back as the same number (exact round trips)
   int precision = 3;
   /// Add the columns SigmaX, SigmaY [m] and SigmaOrientation [rad]: square roots of the diagonal of
-  /// the robot's cov_pose or the landmark's covariance (0 for a surveyed known landmark; `-` for a
-  /// landmark's orientation).
+  /// the robot's cov_pose or the landmark's covariance (0 for a surveyed known landmark; for a
+  /// landmark's orientation its yaw's, `-` when it has none).
   bool with_std = false;
 };
 
@@ -71,11 +74,19 @@ inline double withoutNegativeZero(double value, int precision) {
 
 /// @brief The rows writeMapCsv() writes for @p map: each localized robot (in the order added;
 /// heading in (-pi, pi]), the known landmarks (order added) and the fused unknown landmarks (by
-/// id), every sigma the square root of its variance (0 for a surveyed known landmark).
+/// id), every sigma the square root of its variance (0 for a surveyed known landmark); oriented
+/// landmarks with their yaw.
 template <typename Scalar> MapCsv<Scalar> mapCsvOf(const SharedMap<Scalar>& map) {
   const auto sigma = [](Scalar variance) { return std::sqrt(std::max(Scalar(0), variance)); };
-  const auto landmarkRow = [&](LandmarkId id, const Vector2<Scalar>& p_map, const Matrix2<Scalar>& covariance) {
-    return MapCsvLandmark<Scalar>{id, p_map, Vector2<Scalar>(sigma(covariance(0, 0)), sigma(covariance(1, 1)))};
+  const auto landmarkRow = [&](const auto& landmark) {
+    MapCsvLandmark<Scalar> row{landmark.id, landmark.p_map,
+                               Vector2<Scalar>(sigma(landmark.covariance(0, 0)), sigma(landmark.covariance(1, 1))), std::nullopt,
+                               std::nullopt};
+    if (landmark.oriented) {
+      row.yaw = landmark.yaw;
+      row.yaw_sigma = sigma(landmark.yaw_variance);
+    }
+    return row;
   };
   MapCsv<Scalar> rows;
   for (const auto& robot : map.robots()) {
@@ -84,18 +95,16 @@ template <typename Scalar> MapCsv<Scalar> mapCsvOf(const SharedMap<Scalar>& map)
     rows.robots.push_back({robot.name, robot.estimate->T_map_robot,
                            Vector3<Scalar>(sigma(covariance(0, 0)), sigma(covariance(1, 1)), sigma(covariance(2, 2)))});
   }
-  for (const auto& landmark : map.knownLandmarks().all()) {
-    rows.known_landmarks.push_back(landmarkRow(landmark.id, landmark.p_map, landmark.covariance));
-  }
-  for (const auto& landmark : map.unknownLandmarks()) {
-    rows.unknown_landmarks.push_back(landmarkRow(landmark.id, landmark.p_map, landmark.covariance));
-  }
+  for (const auto& landmark : map.knownLandmarks().all()) rows.known_landmarks.push_back(landmarkRow(landmark));
+  for (const auto& landmark : map.unknownLandmarks()) rows.unknown_landmarks.push_back(landmarkRow(landmark));
   return rows;
 }
 
 /// @brief Write @p rows: the header, then `Robot,name,x,y,heading` per robot, `KnownLandmark,id,x,y,-`
-/// and `UnknownLandmark,id,x,y,-`. With options.with_std each row goes on with `,sx,sy,sheading`
-/// (robots) or `,sx,sy,-` (landmarks), or `,-,-,-` for a row without sigmas. -0 is written as 0.
+/// and `UnknownLandmark,id,x,y,-` (an oriented landmark's yaw in place of the `-`). With
+/// options.with_std each row goes on with `,sx,sy,sheading` (robots) or `,sx,sy,-` (landmarks;
+/// an oriented one's yaw sigma in place of the `-`), or `,-,-,-` for a row without sigmas. -0 is
+/// written as 0.
 template <typename Scalar> void writeMapCsv(const MapCsv<Scalar>& rows, std::ostream& out, const MapCsvOptions& options = {}) {
   std::ostringstream text;
   text.imbue(std::locale::classic());
@@ -125,10 +134,18 @@ template <typename Scalar> void writeMapCsv(const MapCsv<Scalar>& rows, std::ost
     for (const auto& landmark : list) {
       text << type << ',' << landmark.id;
       numbers({landmark.p_map.x(), landmark.p_map.y()});
-      text << ",-";
+      if (landmark.yaw) {
+        numbers({*landmark.yaw});
+      } else {
+        text << ",-";
+      }
       if (options.with_std && landmark.sigma) {
         numbers({landmark.sigma->x(), landmark.sigma->y()});
-        text << ",-";
+        if (landmark.yaw && landmark.yaw_sigma) {
+          numbers({*landmark.yaw_sigma});
+        } else {
+          text << ",-";
+        }
       }
       if (options.with_std && !landmark.sigma) text << ",-,-,-";
       text << '\n';
@@ -166,11 +183,13 @@ namespace detail {
 /// or nullopt when they are all `-`.
 template <typename Scalar, int Count>
 Result<std::optional<Eigen::Matrix<Scalar, Count, 1>>, ParseError> parseMapSigmas(const CsvRow& row, std::size_t first,
-                                                                                bool landmark) {
+                                                                                bool landmark, bool oriented = false) {
   const char* names[3] = {"SigmaX", "SigmaY", "SigmaOrientation"};
   bool all_dashes = true;
   for (std::size_t k = 0; k < 3; ++k) all_dashes = all_dashes && row[first + k] == "-";
-  if (all_dashes) return std::optional<Eigen::Matrix<Scalar, Count, 1>>();
+  if (all_dashes || (landmark && oriented && row[first] == "-" && row[first + 1] == "-")) {
+    return std::optional<Eigen::Matrix<Scalar, Count, 1>>();
+  }
   Eigen::Matrix<Scalar, Count, 1> sigma;
   for (int k = 0; k < Count; ++k) {
     const std::size_t index = first + static_cast<std::size_t>(k);
@@ -179,8 +198,9 @@ Result<std::optional<Eigen::Matrix<Scalar, Count, 1>>, ParseError> parseMapSigma
     if (*value < Scalar(0)) return fieldError(row, index, Error::kInvalidCovariance, std::string(names[k]) + " must be >= 0, got " + row[index]);
     sigma(k) = *value;
   }
-  if (landmark && row[first + 2] != "-") {
-    return fieldError(row, first + 2, Error::kMalformedInput, "a landmark has no orientation: SigmaOrientation must be -, got " + row[first + 2]);
+  if (landmark && !oriented && row[first + 2] != "-") {
+    return fieldError(row, first + 2, Error::kMalformedInput,
+                      "a landmark without an orientation has no SigmaOrientation: it must be -, got " + row[first + 2]);
   }
   return std::optional<Eigen::Matrix<Scalar, Count, 1>>(sigma);
 }
@@ -190,12 +210,14 @@ Result<std::optional<Eigen::Matrix<Scalar, Count, 1>>, ParseError> parseMapSigma
 /// @brief Parse a map CSV file as writeMapCsv() writes it: the header `Type,ID,X,Y,Orientation`,
 /// optionally with `SigmaX,SigmaY,SigmaOrientation` (any order, any ASCII case), then rows
 /// `Robot,name,x,y,heading` (a heading outside (-pi, pi] is wrapped), `KnownLandmark,id,x,y,-` or
-/// `UnknownLandmark,id,x,y,-`; sigmas are numbers >= 0 (`-` for a landmark's orientation) or all
-/// three `-`. csv.hpp's rules: `#` comment and blank lines skipped, fields trimmed, quotes allowed.
+/// `UnknownLandmark,id,x,y,-` (an oriented landmark: its yaw for the `-`, wrapped); sigmas are
+/// numbers >= 0 (`-` for the orientation of a landmark without one; an oriented landmark's may be
+/// `-` too) or all three `-`. csv.hpp's rules: `#` comment and blank lines skipped, fields
+/// trimmed, quotes allowed.
 /// @param name the file name in errors
 /// @return the rows, or a ParseError at the offending field: kEmptyInput (no header, an empty
 /// robot name), kMalformedInput (unknown, repeated or missing column, wrong field count, unknown
-/// row type, a landmark orientation other than -, non-numeric field), kNonFiniteInput, kInvalidId
+/// row type, a SigmaOrientation for a landmark without orientation, non-numeric field), kNonFiniteInput, kInvalidId
 /// (landmark id <= 0), kInvalidCovariance (a negative sigma), kDuplicateId (a robot name or a
 /// landmark id used twice; the message names the line of its first use)
 template <typename Scalar> Result<MapCsv<Scalar>, ParseError> readMapCsv(std::istream& in, const std::string& name) {
@@ -261,12 +283,22 @@ template <typename Scalar> Result<MapCsv<Scalar>, ParseError> readMapCsv(std::is
       return fieldError(row, 1, Error::kDuplicateId,
                         "landmark " + std::to_string(*id) + " is listed twice (first on line " + std::to_string(seen->second) + ")");
     }
-    if (row[4] != "-") return fieldError(row, 4, Error::kMalformedInput, "a landmark has no orientation: it must be -, got " + row[4]);
-    MapCsvLandmark<Scalar> landmark{*id, Vector2<Scalar>(*x, *y), std::nullopt};
+    MapCsvLandmark<Scalar> landmark{*id, Vector2<Scalar>(*x, *y), std::nullopt, std::nullopt, std::nullopt};
+    if (row[4] != "-") {  // an oriented landmark's yaw
+      const auto yaw = parseNumberField<Scalar>(row, 4, "Orientation");
+      if (!yaw) return yaw.error();
+      landmark.yaw = wrapAngle(*yaw);
+    }
     if (with_std) {
-      auto sigma = detail::parseMapSigmas<Scalar, 2>(row, 5, true);
+      auto sigma = detail::parseMapSigmas<Scalar, 2>(row, 5, true, landmark.yaw.has_value());
       if (!sigma) return sigma.error();
       landmark.sigma = *sigma;
+      if (landmark.yaw && row[7] != "-") {
+        const auto yaw_sigma = parseNumberField<Scalar>(row, 7, "SigmaOrientation");
+        if (!yaw_sigma) return yaw_sigma.error();
+        if (*yaw_sigma < Scalar(0)) return fieldError(row, 7, Error::kInvalidCovariance, "SigmaOrientation must be >= 0, got " + row[7]);
+        landmark.yaw_sigma = *yaw_sigma;
+      }
     }
     line_of_landmark.emplace(*id, row.line);
     (type == "KnownLandmark" ? map.known_landmarks : map.unknown_landmarks).push_back(landmark);

@@ -40,7 +40,7 @@ std::vector<Correspondence<Scalar>> growthCorrespondences(const JointProblem<Sca
   std::vector<Correspondence<Scalar>> correspondences;
   for (const auto& observation : problem.observations[r]) {
     if (const auto* known = problem.known.find(observation.id)) {
-      correspondences.push_back({observation.id, observation.p_robot, observation.covariance, known->p_map, known->covariance});
+      correspondences.push_back(correspond(observation, *known));
     } else if (const std::size_t j = landmark_index.at(observation.id); state.placed[j]) {
       const auto& mapped = state.placements[j];
       correspondences.push_back({observation.id, observation.p_robot, observation.covariance, mapped.p_map, mapped.covariance});
@@ -112,7 +112,8 @@ bool placeSeenLandmarks(const JointProblem<Scalar>& problem, const LandmarkIndex
 }  // namespace detail
 
 /// @brief The growth initialization of solveJoint(): until nothing changes, every robot that sees
-/// >= 2 known or already placed points (or localized robots) is localized by solvePoseRobust(), a
+/// >= 2 known or already placed points (or localized robots), or one oriented known landmark, is
+/// localized by solvePoseRobust(), a
 /// robot that a localized one saw is placed there and turned towards a point it sees, and the
 /// unknown landmarks the localized robots see are placed (fused). What stays unreached is left
 /// unlocalized (never given a made-up value): a fleet in which no robot sees 2 known landmarks
@@ -133,7 +134,7 @@ JointInitialization<Scalar> initializeJoint(const JointProblem<Scalar>& problem,
     for (std::size_t r = 0; r < robot_count; ++r) {
       if (state.localized[r]) continue;
       const auto correspondences = detail::growthCorrespondences(problem, landmark_index, state, r);
-      if (correspondences.size() >= 2) {
+      if (checkPoseCount(correspondences)) {
         const auto estimate = solvePoseRobust(correspondences, options);
         if (!estimate) continue;
         state.localized[r] = true;

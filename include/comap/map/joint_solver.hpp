@@ -111,7 +111,8 @@ JointLeaves<Scalar> findLeaves(const JointProblem<Scalar>& problem, const Landma
 
 /// One observation factor: robot `robot` saw, at l (covariance cov), either the fixed point g
 /// (cov_g) or, when landmark >= 0, the landmark variable of that index, or, when target >= 0,
-/// the position of robot variable `target`.
+/// the position of robot variable `target`. A heading factor (`heading` set) is an oriented known
+/// landmark's yaw instead: z = wrap(heading_r + yaw_l - yaw_g) / sigma, sigma^2 = yaw_variance.
 template <typename Scalar> struct JointFactor {
   int robot = -1;
   int landmark = -1;
@@ -120,6 +121,8 @@ template <typename Scalar> struct JointFactor {
   Matrix2<Scalar> cov_g = Matrix2<Scalar>::Zero();
   Vector2<Scalar> l = Vector2<Scalar>::Zero();
   Matrix2<Scalar> cov = Matrix2<Scalar>::Identity();
+  bool heading = false;
+  Scalar yaw_l = Scalar(0), yaw_g = Scalar(0), yaw_variance = Scalar(1);
 };
 
 /// The sparse least-squares system: variable offsets (robots 3 each, non-leaf placed landmarks 2
@@ -182,6 +185,15 @@ JointSystem<Scalar> assembleJoint(const JointProblem<Scalar>& problem, const Lan
         factor.cov_g = known->covariance;
       }
       system.factors.push_back(factor);
+      if (known != nullptr && known->oriented && observation.oriented) {
+        JointFactor<Scalar> heading;
+        heading.robot = static_cast<int>(r);
+        heading.heading = true;
+        heading.yaw_l = observation.yaw;
+        heading.yaw_g = known->yaw;
+        heading.yaw_variance = observation.yaw_variance + known->yaw_variance;
+        system.factors.push_back(heading);
+      }
     }
   }
   for (const auto& sighting : problem.sightings) {
@@ -214,7 +226,8 @@ JointSystem<Scalar> assembleJoint(const JointProblem<Scalar>& problem, const Lan
 /// The squared Mahalanobis residuals |z|^2 of the factors within kJointInlierGate, and how many.
 template <typename Scalar> struct JointInlierFit {
   Scalar chi_square = Scalar(0);
-  int factors = 0;
+  int factors = 0;          ///< 2-D factors
+  int heading_factors = 0;  ///< 1-D ones
 };
 
 
@@ -232,6 +245,24 @@ Scalar evaluateJoint(const JointSystem<Scalar>& system, const typename JointSyst
   for (const auto& f : system.factors) {
     const int ro = system.robot_offset[static_cast<std::size_t>(f.robot)];
     const Pose2<Scalar> pose = system.poseAt(at, ro);
+    if (f.heading) {
+      const Scalar inverse_sigma = Scalar(1) / std::sqrt(f.yaw_variance);
+      const Scalar z = wrapAngle(pose.heading + f.yaw_l - f.yaw_g) * inverse_sigma;
+      const Scalar norm = std::abs(z);
+      const bool inlier = !(norm > k);
+      const Scalar factor_cost = inlier ? z * z : Scalar(2) * k * norm - k * k;
+      cost += factor_cost;
+      if (inliers != nullptr && z * z <= Scalar(kJointInlierGate)) {
+        inliers->chi_square += z * z;
+        ++inliers->heading_factors;
+      }
+      if (robots != nullptr) (*robots)[static_cast<std::size_t>(f.robot)].cost += factor_cost;
+      if (hessian == nullptr) continue;
+      const Scalar irls = inlier ? Scalar(1) : k / norm;
+      (*gradient)(ro + 2) += irls * inverse_sigma * z;
+      triplets.emplace_back(ro + 2, ro + 2, irls * inverse_sigma * inverse_sigma);
+      continue;
+    }
     int po = -1;
     Vector2<Scalar> p = f.g;
     Matrix2<Scalar> cov_map = f.cov_g;  // held fixed within a step: its heading dependence is not differentiated
@@ -467,10 +498,12 @@ template <typename Scalar> class JointMarginalBlocks {
 /// variables, c the mean of a chi-square (2 degrees of freedom) truncated at the gate over its
 /// untruncated mean 2, c = 1 - (g / 2) e^(-g / 2) / (1 - e^(-g / 2)) (0.993 at the default).
 /// Gross outliers, which the Huber loss only down-weights, do not enter it. 1 when 2 n <= p.
+/// @p inlier_heading_factors 1-D heading factors (oriented landmarks) add one degree each (the
+/// 2-degree truncation is applied to them too: 0.998 instead of 0.993 at the default gate).
 template <typename Scalar>
 Scalar jointVarianceFactor(Scalar inlier_chi_square, int inlier_factors, int variables,
-                           double gate = kJointInlierGate) {
-  const int dof = 2 * inlier_factors - variables;
+                           double gate = kJointInlierGate, int inlier_heading_factors = 0) {
+  const int dof = 2 * inlier_factors + inlier_heading_factors - variables;
   if (dof <= 0) return Scalar(1);
   double truncation = 1.0;
   if (std::isfinite(gate)) {
@@ -484,7 +517,8 @@ Scalar jointVarianceFactor(Scalar inlier_chi_square, int inlier_factors, int var
 /// @brief One estimate of all robots and unknown landmarks (maximum likelihood under a Huber loss):
 /// minimizes sum_f rho(|z_f|) over every observation factor's whitened residual
 /// (whitenedPointResidual: e = R_r^T (p - t_r) - l, p a known landmark with covariance
-/// cov + R^T cov_map R, an unknown landmark variable or another robot's position), by
+/// cov + R^T cov_map R, an unknown landmark variable or another robot's position), and of every
+/// heading factor (an oriented observation of an oriented known landmark), by
 /// Levenberg-Marquardt on Eigen's SimplicialLDLT. Known landmarks fix the gauge.
 /// A landmark that one localized robot alone sees tells nothing about that robot: it gets no
 /// variable and is placed from the robot after the solve, with the marginal
@@ -515,11 +549,13 @@ Result<JointSolution<Scalar>> solveJoint(const JointProblem<Scalar>& problem, co
   detail::JointInlierFit<Scalar> inliers;
   solution.cost =
       detail::evaluateJoint<Scalar>(system, system.x, options.huber_scale, nullptr, nullptr, &solution.robots, &inliers);
-  solution.variance_factor = jointVarianceFactor(inliers.chi_square, inliers.factors, system.size);
+  solution.variance_factor =
+      jointVarianceFactor(inliers.chi_square, inliers.factors, system.size, kJointInlierGate, inliers.heading_factors);
   for (std::size_t r = 0; r < robot_count; ++r) solution.robots[r].factors += system.leaves_of[r];
   solution.iterations = iteration->iterations;
   solution.converged = iteration->converged;
-  solution.degrees_of_freedom = 2 * static_cast<int>(system.factors.size()) - system.size;
+  const auto heading_factors = std::count_if(system.factors.begin(), system.factors.end(), [](const auto& f) { return f.heading; });
+  solution.degrees_of_freedom = 2 * static_cast<int>(system.factors.size()) - static_cast<int>(heading_factors) - system.size;
 
   detail::JointComponents components(system, leaves, robot_count);
   const detail::JointMarginalRequest request = detail::requestedMarginals(options, robot_count, landmark_index, leaves);

@@ -53,6 +53,9 @@ template <typename Scalar> void keepMostCertain(UnknownLandmarkEstimate<Scalar>&
                                              [](const auto& a, const auto& b) { return a.covariance.trace() < b.covariance.trace(); });
   entry.p_map = most_certain->p_map;
   entry.covariance = most_certain->covariance;
+  entry.oriented = most_certain->oriented;
+  entry.yaw = most_certain->yaw;
+  entry.yaw_variance = most_certain->yaw_variance;
 }
 
 /// @brief Fuses @p entry's placements (fuseMapped) after the chi^2 gate between every two of them
@@ -102,6 +105,9 @@ template <typename Scalar> void fusePlacements(UnknownLandmarkEstimate<Scalar>& 
   const MappedLandmark<Scalar> fused = fuseMapped(fused_members);
   entry.p_map = fused.p_map;
   entry.covariance = fused.covariance;
+  entry.oriented = fused.oriented;
+  entry.yaw = fused.yaw;
+  entry.yaw_variance = fused.yaw_variance;
 }
 
 /// @brief The second joint pass's fusion of @p entry, keeping what the first pass found: the
@@ -145,6 +151,9 @@ void fuseAfterFirstPass(UnknownLandmarkEstimate<Scalar>& entry, const std::vecto
   std::sort(entry.outliers.begin(), entry.outliers.end());
   entry.p_map = rest.p_map;
   entry.covariance = rest.covariance;
+  entry.oriented = rest.oriented;
+  entry.yaw = rest.yaw;
+  entry.yaw_variance = rest.yaw_variance;
 }
 
 /// @brief Keeps @p entry's estimate as its unconstrained one, checks it against @p area when there

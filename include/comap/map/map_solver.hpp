@@ -162,7 +162,7 @@ template <typename Scalar> std::vector<char> inconsistentRobots(const SharedMap<
   if (!options.fit_test.enabled) return inconsistent;
   for (std::size_t r = 0; r < map.robots().size(); ++r) {
     const auto known = associate(map.knownLandmarks(), map.robots()[r].observations).known;
-    if (known.size() < 2) continue;
+    if (!checkPoseCount(known)) continue;
     const auto alone = solvePoseRobust(known, options.robust);
     if (!alone) continue;
     const auto fit = testPoseFit(known, *alone, options.fit_test);

@@ -84,6 +84,11 @@ template <typename Scalar> struct UnknownLandmarkEstimate {
   std::vector<std::size_t> outliers;               ///< placements left out of the majority's fusion
   std::vector<std::string> robots;                 ///< who saw it, in robot order
   std::vector<MappedLandmark<Scalar>> placements;  ///< each robot's own placement, same order
+  /// An oriented landmark seen with its yaw: the fused yaw of the placements used (fuseMapped;
+  /// with the joint solver, placed with the joint poses), map frame [rad], and its variance [rad^2].
+  bool oriented = false;
+  Scalar yaw = Scalar(0);
+  Scalar yaw_variance = Scalar(0);
 };
 
 /// What a solve of the map found: one pose (or error) per robot in order, the unknown landmarks by
@@ -103,6 +108,15 @@ template <typename Scalar> class SharedMap {
                           const Matrix2<Scalar>& covariance = Matrix2<Scalar>::Zero()) {
     solved_ = false;
     return known_.add(id, p_map, covariance);
+  }
+
+  /// @brief A known landmark with its yaw in the map [rad] (KnownLandmarks::addOriented): a robot
+  /// that sees it with its yaw is localized by it alone.
+  /// @return addKnownLandmark()'s errors, kBearingOutOfRange (|yaw| > pi)
+  Status addOrientedKnownLandmark(LandmarkId id, const Vector2<Scalar>& p_map, Scalar yaw,
+                                  const Matrix2<Scalar>& covariance = Matrix2<Scalar>::Zero(), Scalar yaw_variance = Scalar(0)) {
+    solved_ = false;
+    return known_.addOriented(id, p_map, yaw, covariance, yaw_variance);
   }
 
   /// @brief Add a robot with the observations it made (robot frame). Nothing is added on error.
