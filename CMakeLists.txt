@@ -26,6 +26,8 @@ option(COMAP_BUILD_DATA_TESTS
   "Build the tests that run whole real datasets (tests/data; MR.CLAM from COMAP_SHARED_DATA_DIR): meant for an optimized build"
   OFF)
 option(COMAP_WITH_NAOQI "Build examples/naoqi against the NAOqi SDK (libqi); fails if not found" OFF)
+option(COMAP_WITH_APRILTAG
+  "Test adapters/apriltag.hpp against libapriltag (Debian libapriltag-dev, CMake package apriltag); fails if not found" OFF)
 option(COMAP_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
 set(COMAP_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
   "Folder with the shared datasets; tests that need it are skipped when it is absent")
@@ -59,6 +61,9 @@ if(COMAP_EXTERN_TEMPLATES AND (COMAP_BUILD_TESTS OR COMAP_BUILD_EXAMPLES OR COMA
   set(COMAP_PROGRAM_LIBRARY comap_instances)
 else()
   set(COMAP_PROGRAM_LIBRARY comap::comap)
+endif()
+if(COMAP_WITH_APRILTAG)
+  find_package(apriltag CONFIG REQUIRED)
 endif()
 if(COMAP_BUILD_TESTS)
   add_subdirectory(tests)

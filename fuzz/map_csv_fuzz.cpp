@@ -10,7 +10,7 @@
 namespace {
 
 template <typename Scalar> bool sameLandmark(const comap::io::MapCsvLandmark<Scalar>& a, const comap::io::MapCsvLandmark<Scalar>& b) {
-  return a.id == b.id && a.p_map == b.p_map && a.sigma == b.sigma;
+  return a.id == b.id && a.p_map == b.p_map && a.sigma == b.sigma && a.yaw == b.yaw && a.yaw_sigma == b.yaw_sigma;
 }
 
 template <typename Scalar> void checkOne(const std::string& text) {

@@ -5,6 +5,10 @@ file(GLOB_RECURSE comap_test_sources CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
 # tests/data (whole real-data runs) is a program of its own, built with COMAP_BUILD_DATA_TESTS.
 list(FILTER comap_test_sources EXCLUDE REGEX "/tests/data/")
+# The tests with libapriltag's detector (and adapters/apriltag.hpp, which includes its header).
+if(NOT COMAP_WITH_APRILTAG)
+  list(FILTER comap_test_sources EXCLUDE REGEX "/tests/adapters/apriltag_test\\.cpp$")
+endif()
 
 # Each public header compiles on its own: one generated translation unit per header, a compile
 # check only (an object library nothing links). Its precompiled header holds only what every
@@ -14,6 +18,9 @@ if(COMAP_TEST_HEADER_UNITS)
     RELATIVE "${PROJECT_SOURCE_DIR}/include" "${PROJECT_SOURCE_DIR}/include/comap/*.hpp")
   # The instance headers define instances (comap_instances compiles them once).
   list(FILTER comap_public_headers EXCLUDE REGEX "/instantiate\\.hpp$")
+  if(NOT COMAP_WITH_APRILTAG)
+    list(FILTER comap_public_headers EXCLUDE REGEX "/adapters/apriltag\\.hpp$")
+  endif()
   set(comap_header_units "")
   foreach(header IN LISTS comap_public_headers)
     string(MAKE_C_IDENTIFIER "${header}" unit_name)
@@ -22,7 +29,8 @@ if(COMAP_TEST_HEADER_UNITS)
     list(APPEND comap_header_units "${unit}")
   endforeach()
   add_library(comap_header_units OBJECT ${comap_header_units})
-  target_link_libraries(comap_header_units PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings)
+  target_link_libraries(comap_header_units PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings
+                        $<$<BOOL:${COMAP_WITH_APRILTAG}>:apriltag::apriltag>)
   target_precompile_headers(comap_header_units PRIVATE <Eigen/Core> <Eigen/Geometry>)
   # A compile check, never linked or run: the sanitizers' instrumentation would only cost time.
   target_compile_options(comap_header_units PRIVATE -fno-sanitize=all)
@@ -42,6 +50,9 @@ endif()
 # file-local helpers have distinct names, or live in support/.)
 target_include_directories(comap_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}")
 target_link_libraries(comap_tests PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings doctest::doctest)
+if(COMAP_WITH_APRILTAG)
+  target_link_libraries(comap_tests PRIVATE apriltag::apriltag apriltag::apriltag-utils)
+endif()
 target_compile_definitions(comap_tests PRIVATE COMAP_SHARED_DATA_DIR="${COMAP_SHARED_DATA_DIR}")
 target_compile_definitions(comap_tests PRIVATE COMAP_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
                                               COMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,5 +1,6 @@
 // The error catalogue (docs/errors.md) against the code: it lists every comap::Error enumerator of
 // result.hpp and no other, and each one comes out of a public entry point as the table says.
+#include <comap/adapters/tag_pose.hpp>
 #include <comap/core/angles.hpp>
 #include <comap/core/angular_size.hpp>
 #include <comap/core/area.hpp>
@@ -187,6 +188,30 @@ template <typename Scalar> std::map<comap::Error, std::function<test::ErrorOf()>
     comap::Odometry<Scalar> step{0.0, 5.0, comap::Pose2<Scalar>{}, comap::Matrix3<Scalar>::Identity()};
     (void)smoother.addOdometry("a", step);
     return test::errorOf(smoother.addFrame("a", comap::ObservationFrame<Scalar>{1.0, {}}));
+  };
+  // A 0.16 m tag ahead of a 500 px camera at 0.5 m, turned 80 deg (its edges 28 px and 160 px),
+  // or at 9 m square on (9 px).
+  const auto tagCorners = [](double distance, double turn) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(M_PI + turn, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    pose.translation() = Eigen::Vector3d(0.0, 0.0, distance);
+    std::array<Eigen::Vector2d, 4> pixels;
+    const auto square = comap::detail::squareCorners(0.16);
+    for (std::size_t k = 0; k < 4; ++k) {
+      const Eigen::Vector3d c = pose * square[k];
+      pixels[k] = Eigen::Vector2d(320.0 + 500.0 * c.x() / c.z(), 240.0 + 500.0 * c.y() / c.z());
+    }
+    return pixels;
+  };
+  t[Error::kTooOblique] = [=] {
+    comap::TagObservationOptions options;
+    options.tag_size = 0.16;
+    return test::errorOf(comap::observeTagCorners(1, tagCorners(0.5, 80.0 * M_PI / 180.0), {500.0, 500.0, 320.0, 240.0, {}}, options));
+  };
+  t[Error::kTooSmall] = [=] {
+    comap::TagObservationOptions options;
+    options.tag_size = 0.16;
+    return test::errorOf(comap::observeTagCorners(1, tagCorners(9.0, 0.0), {500.0, 500.0, 320.0, 240.0, {}}, options));
   };
   return t;
 }

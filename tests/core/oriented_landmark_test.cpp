@@ -216,8 +216,8 @@ TEST_CASE("ML with oriented landmarks reaches the Cramer-Rao bound, and the yaws
     CHECK(std::sqrt(scatter(i, i)) <= 1.10 * std::sqrt((*bound)(i, i)));
     CHECK(std::sqrt(scatter(i, i)) >= 0.90 * std::sqrt((*bound)(i, i)));
   }
-  // NEES mean of 3 degrees of freedom: standard error sqrt(6 / 400) = 0.12.
-  CHECK(nees / trials == doctest::Approx(3.0).epsilon(0.12));
+  // NEES mean of 3 degrees of freedom: standard error sqrt(6 / 400) = 0.12, allowed 3 of them (3.19 measured).
+  CHECK(std::abs(nees / trials - 3.0) <= 3.0 * 0.12);
 }
 
 TEST_CASE("the robust solver rejects an oriented landmark whose yaw is misread") {
@@ -240,6 +240,72 @@ TEST_CASE("the robust solver rejects an oriented landmark whose yaw is misread")
   CHECK(robust->rejected == std::vector<comap::LandmarkId>{12});
   CHECK(robust->T_map_robot.heading == doctest::Approx(truth.heading).epsilon(1e-9));
   CHECK(robust->T_map_robot.x == doctest::Approx(truth.x).epsilon(1e-9));
+}
+
+TEST_CASE("two misread yaws among five tags: the consensus search rejects both") {
+  const comap::Pose2<double> truth{0.2, -0.1, -1.0};
+  const std::vector<Eigen::Vector2d> map = {{3.0, 1.0}, {1.0, 3.5}, {-1.5, 2.0}, {-2.0, -2.5}, {2.5, -2.0}};
+  comap::KnownLandmarks<double> known;
+  std::vector<comap::Observation<double>> seen;
+  for (std::size_t k = 0; k < map.size(); ++k) {
+    const auto id = comap::LandmarkId(k + 20);
+    REQUIRE(known.addOriented(id, map[k], 0.4 * double(k) - 1.0));
+    seen.push_back(orientedSighting<double>(id, truth, map[k], 0.4 * double(k) - 1.0, 0.02, 0.005, 0.02));
+  }
+  seen[1].yaw = comap::wrapAngle(seen[1].yaw + 0.8);
+  seen[4].yaw = comap::wrapAngle(seen[4].yaw - 0.6);
+  const auto robust = comap::solvePoseRobust(comap::associate(known, seen).known);
+  REQUIRE(robust);
+  CHECK(robust->rejected == std::vector<comap::LandmarkId>{21, 24});
+  CHECK(robust->T_map_robot.heading == doctest::Approx(truth.heading).epsilon(1e-9));
+}
+
+TEST_CASE("the robust gate maps a point and heading residual (3 degrees) to the 2-degree gate by equal probability") {
+  comap::Correspondence<double> c;
+  c.id = 1;
+  c.p_map = Eigen::Vector2d(2.0, 1.0);
+  c.cov_robot = 0.01 * Eigen::Matrix2d::Identity();
+  const comap::Pose2<double> pose{0.0, 0.0, 0.3};
+  c.p_robot = pose.inverse() * c.p_map + Eigen::Vector2d(0.1, 0.0);  // d^2 = 1 from the point
+  c.oriented = true;
+  c.yaw_map = 1.0;
+  c.yaw_variance = 0.0004;
+  c.yaw_robot = comap::wrapAngle(1.0 - 0.3) + 0.04;  // d_h^2 = 4 from the heading
+  const double mapped = comap::detail::PoseGate<double>(pose)(c);
+  // -2 ln Q_3(5) with Q_3 the chi-square(3) upper tail of fit_test.hpp
+  CHECK(mapped == doctest::Approx(-2.0 * std::log(comap::chiSquareUpperTail(5.0, 3))).epsilon(1e-9));
+  CHECK(mapped < 5.0);  // 5 with 3 degrees is less surprising than 5 with 2
+  c.oriented = false;
+  CHECK(comap::detail::PoseGate<double>(pose)(c) == doctest::Approx(1.0).epsilon(1e-9));
+}
+
+TEST_CASE("a measured heading that disagrees with the points' is weighted by information: (S h_p + kappa phi) / (S + kappa)") {
+  // Two isotropic points give heading h_p = 0.5 with information S = 200; a tag says phi = 0.51
+  // with kappa = 400: the closed form's heading is (200 0.5 + 400 0.51) / 600 to third order.
+  const comap::Pose2<double> truth{0.0, 0.0, 0.5};
+  std::vector<comap::Correspondence<double>> correspondences;
+  for (const Eigen::Vector2d& g : {Eigen::Vector2d(2.0, 1.0), Eigen::Vector2d(2.0, -1.0)}) {
+    comap::Correspondence<double> c;
+    c.id = comap::LandmarkId(correspondences.size() + 1);
+    c.p_map = g;
+    c.p_robot = truth.inverse() * g;
+    c.cov_robot = 0.01 * Eigen::Matrix2d::Identity();
+    correspondences.push_back(c);
+  }
+  correspondences[0].oriented = true;
+  correspondences[0].yaw_map = 1.51;
+  correspondences[0].yaw_robot = 1.0;
+  correspondences[0].yaw_variance = 0.0025;
+  const auto closed = comap::solvePose2(correspondences);
+  REQUIRE(closed);
+  CHECK(closed->T_map_robot.heading == doctest::Approx((200.0 * 0.5 + 400.0 * 0.51) / 600.0).epsilon(1e-6));
+  CHECK(closed->rms_residual > 0.0);  // the points no longer fit exactly
+  CHECK(closed->rms_residual < 0.02);  // in metres: the heading's part is not in it
+  const auto ml = comap::solvePoseMaximumLikelihood(correspondences);
+  REQUIRE(ml);
+  CHECK(ml->num_oriented == 1);
+  CHECK(closed->num_oriented == 1);
+  CHECK(ml->T_map_robot.heading == doctest::Approx(closed->T_map_robot.heading).epsilon(1e-4));
 }
 
 TEST_CASE("an oriented observation projects to the map with its yaw and the heading's variance") {

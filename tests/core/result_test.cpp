@@ -29,7 +29,7 @@ constexpr comap::Error kAllErrors[] = {
     comap::Error::kInvalidPolygon,
     comap::Error::kBearingOutOfRange,
     comap::Error::kTimeOrder,
-    comap::Error::kTooOld,
+    comap::Error::kTooOld,            comap::Error::kTooOblique,          comap::Error::kTooSmall,
 };
 
 /// An error type other than comap::Error, as a parser's.

@@ -66,7 +66,7 @@ struct FitTestOptions {
 
 /// What the fit test found for one pose.
 template <typename Scalar> struct FitTest {
-  int dof = 0;               ///< 2 n - 3 (0: no redundancy, nothing tested)
+  int dof = 0;               ///< 2 n + m - 3, m of them oriented (0: no redundancy, nothing tested)
   Scalar cost = Scalar(0);   ///< the ML cost, sum of squared Mahalanobis residuals
   double p_value = 1.0;      ///< chiSquareUpperTail(cost, dof)
   double threshold = 0.0;    ///< the chi-square quantile the cost is held against

@@ -14,6 +14,7 @@
 #include <comap/core/pose_solver.hpp>
 #include <comap/core/result.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -174,6 +175,8 @@ Result<PoseEstimate<Scalar>> refineValidated(const std::vector<Correspondence<Sc
   estimate.cost = current.cost;
   estimate.iterations = iteration;
   estimate.num_used = static_cast<int>(correspondences.size());
+  estimate.num_oriented =
+      static_cast<int>(std::count_if(correspondences.begin(), correspondences.end(), [](const auto& c) { return c.oriented; }));
   estimate.rms_residual = std::sqrt(current.squared_error / Scalar(correspondences.size()));
   estimate.cov_pose = covarianceFromInformation(current.information());
   if (const Status determined = checkGeometry(estimate.cov_pose, options.geometry); !determined) {

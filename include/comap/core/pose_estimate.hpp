@@ -25,6 +25,7 @@ template <typename Scalar> struct PoseEstimate {
   Scalar rms_residual = Scalar(0);    ///< sqrt(mean |p_map - T p_robot|^2) over used landmarks [m]
   Scalar cost = Scalar(0);            ///< sum of squared Mahalanobis residuals r^T W r
   int num_used = 0;                   ///< correspondences that entered the estimate
+  int num_oriented = 0;               ///< of them, the oriented ones (each adds a heading residual)
   std::vector<LandmarkId> rejected;   ///< ids of those left out (degenerate pairs, outliers); empty: all used
   int iterations = 0;                 ///< iterations of an iterative solver; 0 for closed forms
 };
@@ -125,6 +126,7 @@ void fillPoseQuality(const std::vector<Correspondence<Scalar>>& used, PoseEstima
     information(2, 2) += heading.i22;
   }
   estimate.num_used = static_cast<int>(used.size());
+  estimate.num_oriented = static_cast<int>(std::count_if(used.begin(), used.end(), [](const auto& c) { return c.oriented; }));
   estimate.rms_residual = used.empty() ? Scalar(0) : std::sqrt(squared / Scalar(used.size()));
   estimate.cost = cost;
   estimate.cov_pose = covarianceFromInformation(information);

@@ -72,10 +72,12 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   V sum_ab_swapped = V::Zero();  // (sum w a_x b_y, sum w a_y b_x)
   V sum_aa = V::Zero(), sum_bb = V::Zero();
   double sum_kappa = 0.0;
+  int measured_headings = 0;
   V sum_heading = V::Zero();  // sum kappa (cos phi, sin phi) of the headings measured directly
   for (const auto& pair : pairs) {
     const DirectHeading direct = directHeading(pair);
     if (direct.kappa > 0.0) {
+      ++measured_headings;
       sum_kappa += direct.kappa;
       sum_heading += direct.kappa * V(std::cos(direct.phi), std::sin(direct.phi));
     }
@@ -132,9 +134,13 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
   PoseEstimate<Scalar>& estimate = *result;
   estimate.T_map_robot = {Scalar(t.x()), Scalar(t.y()), Scalar(heading)};
   const double cost = std::max(0.0, spread_robot + spread_map + 2.0 * sum_kappa - 2.0 * length);
+  // the points' own cost at this heading (the measured headings' part left out), for the RMS in metres
+  const double point_cost =
+      oriented ? std::max(0.0, spread_robot + spread_map - 2.0 * ((dot - sum_heading.x()) * c + (cross - sum_heading.y()) * s)) : cost;
   estimate.cost = Scalar(cost);
-  estimate.rms_residual = Scalar(std::sqrt(cost * inv_w));
+  estimate.rms_residual = Scalar(std::sqrt(point_cost * inv_w));
   estimate.num_used = static_cast<int>(n);
+  estimate.num_oriented = measured_headings;
   // v = R S l_bar = (-(R l_bar)_y, (R l_bar)_x): the lever arm from the landmark centroid.
   const double vx = -rotated.y(), vy = rotated.x();
   estimate.cov_pose << Scalar(inv_w + vx * vx * inv_spread), Scalar(vx * vy * inv_spread), Scalar(-vx * inv_spread),
@@ -154,7 +160,8 @@ Result<PoseEstimate<Scalar>> solveClosedForm(const std::vector<Pair>& pairs, con
 /// (w_i = 1 / sigma_i^2), in closed form:
 ///   Var(heading) = 1 / S,  Cov(t) = I / W + v v^T / S,  Cov(t, heading) = -v / S,
 /// S = sum w |a_i|^2, W = sum w, v = R [0 -1; 1 0] l_bar (notes/estimation.md, section 3.3);
-/// cost = sum w |r_i|^2 at the optimum, rms_residual = sqrt(cost / W). Exact (ML) for isotropic
+/// cost = sum w |r_i|^2 at the optimum (plus the measured headings' 2 kappa (1 - cos(phi - h))),
+/// rms_residual = sqrt(sum w |r_i|^2 / W). Exact (ML) for isotropic
 /// noise; with range-bearing noise it starts refinePose(). Oriented correspondences (their
 /// heading phi = yaw_map - yaw_robot measured with information kappa = 1 / yaw_variance) add
 /// kappa (cos phi, sin phi) to (dot, cross) and kappa to S, so that one oriented landmark alone

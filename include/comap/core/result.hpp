@@ -20,7 +20,7 @@ enum class Error {
   kInvalidDistance,       ///< a distance that is zero or negative
   kInvalidCovariance,     ///< a covariance that is not symmetric positive definite
   kInvalidTransform,      ///< a 4x4 transform whose rotation is not orthonormal or last row not 0 0 0 1
-  kTooFewLandmarks,       ///< fewer than the two known landmarks a 2-D pose needs
+  kTooFewLandmarks,       ///< fewer than the two known landmarks a 2-D pose needs (or one oriented one)
   kCoincidentLandmarks,   ///< known landmarks at one point (in the map or as seen by the robot)
   kDegenerateGeometry,    ///< a pose not determined in practice: landmarks nearly coincident for their noise
   kNoConvergence,         ///< an iterative solver used its iterations without converging
@@ -39,6 +39,8 @@ enum class Error {
   kBearingOutOfRange,     ///< a bearing outside [-pi, pi] rad: most likely given in degrees
   kTimeOrder,             ///< timestamps going backwards, or a time interval that is zero or negative
   kTooOld,                ///< a measurement older than an online estimator's window (its lag): already marginalized
+  kTooOblique,            ///< a planar mark seen too far off its normal for its pose to be trusted
+  kTooSmall,              ///< a mark too small in the image (an edge under the minimum pixels) to be trusted
 };
 
 /// @return a short English description of @p error, naming the problem.
@@ -69,6 +71,8 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kBearingOutOfRange: return "bearing outside [-pi, pi] rad (given in degrees? comap takes radians)";
     case Error::kTimeOrder: return "timestamps out of order, or a time interval that is not positive";
     case Error::kTooOld: return "measurement older than the estimator's lag: its time was already marginalized";
+    case Error::kTooOblique: return "mark seen too obliquely to trust its pose";
+    case Error::kTooSmall: return "mark too small in the image to trust";
   }
   return "unknown error";
 }

@@ -70,9 +70,9 @@ template <typename Scalar> class PoseGate {
   explicit PoseGate(const Pose2<Scalar>& pose, const Matrix3<Scalar>* cov_pose = nullptr)
       : pose_(pose), cos_(std::cos(pose.heading)), sin_(std::sin(pose.heading)), cov_pose_(cov_pose) {}
 
-  /// The point's d^2 (2 degrees of freedom); for an oriented correspondence the larger of it and
-  /// its heading's d_h^2 (1 degree) mapped to the 2-degree value of equal probability,
-  /// -2 ln erfc(sqrt(d_h^2 / 2)), so that one gate serves both.
+  /// The point's d^2 (2 degrees of freedom); for an oriented correspondence d^2 + d_h^2 with its
+  /// heading's (3 degrees) mapped to the 2-degree value of equal probability, -2 ln Q_3(x) with
+  /// Q_3(x) = erfc(sqrt(x / 2)) + sqrt(2 x / pi) e^(-x / 2), so that one gate serves both.
   Scalar operator()(const Correspondence<Scalar>& c) const {
     const PointResidual<Scalar> residual = pointResidual(pose_, cos_, sin_, c.p_map, c.p_robot);
     Matrix2<Scalar> covariance = pointResidualCovariance(pose_, c.cov_robot, c.cov_map);
@@ -81,8 +81,9 @@ template <typename Scalar> class PoseGate {
     if (!c.oriented) return d2;
     const double error = double(wrapAngle(pose_.heading + c.yaw_robot - c.yaw_map));
     const double variance = double(c.yaw_variance) + (cov_pose_ != nullptr ? double((*cov_pose_)(2, 2)) : 0.0);
-    const double heading_d2 = -2.0 * std::log(std::erfc(std::sqrt(0.5 * error * error / variance)));
-    return std::max(d2, Scalar(std::min(heading_d2, double(std::numeric_limits<Scalar>::max()))));
+    const double total = double(d2) + error * error / variance;
+    const double upper_tail = std::erfc(std::sqrt(0.5 * total)) + std::sqrt(2.0 * total / 3.14159265358979323846) * std::exp(-0.5 * total);
+    return Scalar(std::min(-2.0 * std::log(upper_tail), double(std::numeric_limits<Scalar>::max())));
   }
 
  private:

@@ -147,7 +147,14 @@ template <typename Scalar> void writeMapCsv(const MapCsv<Scalar>& rows, std::ost
           text << ",-";
         }
       }
-      if (options.with_std && !landmark.sigma) text << ",-,-,-";
+      if (options.with_std && !landmark.sigma) {
+        text << ",-,-";
+        if (landmark.yaw && landmark.yaw_sigma) {
+          numbers({*landmark.yaw_sigma});
+        } else {
+          text << ",-";
+        }
+      }
       text << '\n';
     }
   };

@@ -95,6 +95,7 @@ template <typename Scalar> struct JointRobot {
   int component = -1;  ///< connected component of the factor graph (-1: unreachable)
   Scalar cost = Scalar(0);  ///< robust cost of this robot's observations and sightings at the solution
   int factors = 0;          ///< how many (each a 2-D residual)
+  int heading_factors = 0;  ///< and how many 1-D heading residuals (oriented known landmarks)
 };
 
 /// An unknown landmark after solveJoint().

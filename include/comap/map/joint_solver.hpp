@@ -256,7 +256,10 @@ Scalar evaluateJoint(const JointSystem<Scalar>& system, const typename JointSyst
         inliers->chi_square += z * z;
         ++inliers->heading_factors;
       }
-      if (robots != nullptr) (*robots)[static_cast<std::size_t>(f.robot)].cost += factor_cost;
+      if (robots != nullptr) {
+        (*robots)[static_cast<std::size_t>(f.robot)].cost += factor_cost;
+        ++(*robots)[static_cast<std::size_t>(f.robot)].heading_factors;
+      }
       if (hessian == nullptr) continue;
       const Scalar irls = inlier ? Scalar(1) : k / norm;
       (*gradient)(ro + 2) += irls * inverse_sigma * z;
@@ -499,7 +502,7 @@ template <typename Scalar> class JointMarginalBlocks {
 /// untruncated mean 2, c = 1 - (g / 2) e^(-g / 2) / (1 - e^(-g / 2)) (0.993 at the default).
 /// Gross outliers, which the Huber loss only down-weights, do not enter it. 1 when 2 n <= p.
 /// @p inlier_heading_factors 1-D heading factors (oriented landmarks) add one degree each (the
-/// 2-degree truncation is applied to them too: 0.998 instead of 0.993 at the default gate).
+/// 2-degree truncation is applied to them too: 0.997 would be theirs, 0.993 is applied).
 template <typename Scalar>
 Scalar jointVarianceFactor(Scalar inlier_chi_square, int inlier_factors, int variables,
                            double gate = kJointInlierGate, int inlier_heading_factors = 0) {

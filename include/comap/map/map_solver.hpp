@@ -47,7 +47,7 @@ template <typename Scalar> struct SharedMapOptions {
   /// [rad] (RangeBearingNoise::bearing_common_sigma). The unknown landmarks the robot saw are
   /// rotated alike, which the pose's heading error undoes: their placements do not change.
   Scalar heading_jitter_sigma = Scalar(0);
-  /// Scale each pose covariance by the a-posteriori variance factor max(1, cost / (2 n - 3))
+  /// Scale each pose covariance by the a-posteriori variance factor max(1, cost / (2 n + m - 3), m the oriented ones)
   /// (n landmarks used, when 2 n > 3): observations that disagree more than their covariances say
   /// widen the pose's covariance instead of being taken at their word.
   bool scale_by_fit = false;
@@ -79,7 +79,7 @@ Result<FitTest<Scalar>> testPoseFit(const std::vector<Correspondence<Scalar>>& k
 /// @return kDegenerateGeometry past the gate
 template <typename Scalar>
 Status qualifyPose(PoseEstimate<Scalar>& estimate, const SharedMapOptions<Scalar>& options) {
-  const int dof = 2 * estimate.num_used - 3;
+  const int dof = 2 * estimate.num_used + estimate.num_oriented - 3;
   if (options.scale_by_fit && dof > 0) {
     estimate.cov_pose *= std::max(Scalar(1), estimate.cost / static_cast<Scalar>(dof));
   }
@@ -220,6 +220,7 @@ PlacementsById<Scalar> placeWithJointPoses(const SharedMap<Scalar>& map, const J
     estimate.T_map_robot = *solved.pose;
     estimate.cov_pose = solved.covariance;
     estimate.num_used = solved.factors;
+    estimate.num_oriented = solved.heading_factors;
     estimate.iterations = solution.iterations;
     estimate.cost = solved.cost;
     if (const Status qualified = qualifyPose(estimate, quality); !qualified) {

@@ -84,6 +84,7 @@ inline Result<PoseEstimate<double>> frameFix(const KnownLandmarks<double>& known
                                         -std::cos(d.heading) * offset.x() - std::sin(d.heading) * offset.y());
       c.p_robot = r.transpose() * offset;
       c.cov_robot = r.transpose() * c.cov_robot * r + jacobian * motion->covariance * jacobian.transpose();
+      c.oriented = false;  // carried as a point: a yaw would need the motion's heading and its variance
       correspondences.push_back(c);
     }
   }
