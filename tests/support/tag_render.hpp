@@ -45,13 +45,18 @@ struct PlacedTag {
   double tag_size = 0.16;
 };
 
+/// The index of pixel (@p u, @p v) in a row-major image @p width wide.
+inline std::size_t pixelIndex(int u, int v, int width) {
+  return static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u);
+}
+
 /// The image @p camera takes of @p tags on a plain wall, with noise from @p rng.
 inline GrayImage renderTags(const comap::PinholeCamera& camera, const std::vector<PlacedTag>& tags, const TagRenderOptions& options,
                             std::mt19937& rng) {
   GrayImage image;
   image.width = options.width;
   image.height = options.height;
-  std::vector<double> value(static_cast<std::size_t>(options.width * options.height), options.background);
+  std::vector<double> value(static_cast<std::size_t>(options.width) * static_cast<std::size_t>(options.height), options.background);
   int box_u0 = options.width, box_v0 = options.height, box_u1 = -1, box_v1 = -1;  // what differs from the wall
   for (const PlacedTag& tag : tags) {
     const std::unique_ptr<image_u8_t, void (*)(image_u8_t*)> texture(apriltag_to_image(tag.family, tag.index), image_u8_destroy);
@@ -107,34 +112,37 @@ inline GrayImage renderTags(const comap::PinholeCamera& camera, const std::vecto
             sum += sample;
           }
         }
-        value[static_cast<std::size_t>(v * options.width + u)] = sum / (n * n);
+        value[pixelIndex(u, v, options.width)] = sum / (n * n);
       }
     }
   }
   // Separable Gaussian blur (where the image is not the plain wall), then noise.
   const int radius = std::max(1, int(std::ceil(3.0 * options.blur_sigma)));
-  std::vector<double> kernel(static_cast<std::size_t>(2 * radius + 1));
+  std::vector<double> kernel(2 * static_cast<std::size_t>(radius) + 1);  // tap i at offset i - radius
   double total = 0.0;
-  for (int k = -radius; k <= radius; ++k) total += kernel[static_cast<std::size_t>(k + radius)] = std::exp(-0.5 * k * k / (options.blur_sigma * options.blur_sigma));
+  for (std::size_t i = 0; i < kernel.size(); ++i) {
+    const double offset = double(i) - double(radius);
+    total += kernel[i] = std::exp(-0.5 * offset * offset / (options.blur_sigma * options.blur_sigma));
+  }
   for (double& k : kernel) k /= total;
   std::vector<double> pass(value), blurred(value);
   const auto at = [&](const std::vector<double>& source, int u, int v) {
-    return source[static_cast<std::size_t>(std::clamp(v, 0, options.height - 1) * options.width + std::clamp(u, 0, options.width - 1))];
+    return source[pixelIndex(std::clamp(u, 0, options.width - 1), std::clamp(v, 0, options.height - 1), options.width)];
   };
   const int blur_u0 = std::max(0, box_u0 - radius), blur_u1 = std::min(options.width - 1, box_u1 + radius);
   const int blur_v0 = std::max(0, box_v0 - radius), blur_v1 = std::min(options.height - 1, box_v1 + radius);
   for (int v = blur_v0; v <= blur_v1; ++v) {
     for (int u = blur_u0; u <= blur_u1; ++u) {
       double s = 0.0;
-      for (int k = -radius; k <= radius; ++k) s += kernel[static_cast<std::size_t>(k + radius)] * at(value, u + k, v);
-      pass[static_cast<std::size_t>(v * options.width + u)] = s;
+      for (std::size_t i = 0; i < kernel.size(); ++i) s += kernel[i] * at(value, u + int(i) - radius, v);
+      pass[pixelIndex(u, v, options.width)] = s;
     }
   }
   for (int v = blur_v0; v <= blur_v1; ++v) {
     for (int u = blur_u0; u <= blur_u1; ++u) {
       double s = 0.0;
-      for (int k = -radius; k <= radius; ++k) s += kernel[static_cast<std::size_t>(k + radius)] * at(pass, u, v + k);
-      blurred[static_cast<std::size_t>(v * options.width + u)] = s;
+      for (std::size_t i = 0; i < kernel.size(); ++i) s += kernel[i] * at(pass, u, v + int(i) - radius);
+      blurred[pixelIndex(u, v, options.width)] = s;
     }
   }
   // Pixel noise: 4096 Gaussian draws from @p rng, picked for each pixel by a xorshift seeded from

@@ -43,7 +43,7 @@ struct PinholeCamera {
   /// x = (x_d - tangential(x)) / radial(x) from x = x_d (OpenCV's undistortPoints).
   /// @return kNoConvergence when 50 iterations leave more than 1e-6 px between project() and @p pixel
   Result<Eigen::Vector2d> undistort(const Eigen::Vector2d& pixel) const {
-    const Eigen::Vector2d distorted((pixel.x() - cx) / fx, (pixel.y() - cy) / fy);
+    Eigen::Vector2d distorted((pixel.x() - cx) / fx, (pixel.y() - cy) / fy);
     const auto& d = distortion;
     if (d[0] == 0.0 && d[1] == 0.0 && d[2] == 0.0 && d[3] == 0.0 && d[4] == 0.0) return distorted;
     Eigen::Vector2d p = distorted;
