@@ -11,7 +11,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <array>
@@ -141,32 +141,49 @@ inline void perturb(const Eigen::Matrix3d& r, const Eigen::Vector3d& t, const Ei
   t_out = t + delta.tail<3>();
 }
 
-/// The plane's pose from the homography of 4 point pairs (DLT, Zhang 2000: [r1 r2 t] ~ H for
-/// normalized image points), its rotation the nearest one (SVD).
+/// The plane's pose from the homography of 4 point pairs (Zhang 2000: [r1 r2 t] ~ H for
+/// normalized image points; with h33 = 1, an 8 x 8 linear system, since a plane in front of the
+/// camera has h33 = t_z / scale > 0), its rotation [r1 r2 r1 x r2] from r1, r2 made orthonormal
+/// symmetrically (the bisector of the two kept; Gauss-Newton refines the rest).
 inline bool poseFromHomography(const std::array<Eigen::Vector3d, 4>& corners, const std::array<Eigen::Vector2d, 4>& normalized,
                                Eigen::Matrix3d& r, Eigen::Vector3d& t) {
-  Eigen::Matrix<double, 8, 9> a = Eigen::Matrix<double, 8, 9>::Zero();
+  Eigen::Matrix<double, 8, 8> a = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 8, 1> b;
   for (int k = 0; k < 4; ++k) {
     const double X = corners[static_cast<std::size_t>(k)].x(), Y = corners[static_cast<std::size_t>(k)].y();
     const double u = normalized[static_cast<std::size_t>(k)].x(), v = normalized[static_cast<std::size_t>(k)].y();
-    a.row(2 * k) << X, Y, 1.0, 0.0, 0.0, 0.0, -u * X, -u * Y, -u;
-    a.row(2 * k + 1) << 0.0, 0.0, 0.0, X, Y, 1.0, -v * X, -v * Y, -v;
+    a.row(2 * k) << X, Y, 1.0, 0.0, 0.0, 0.0, -u * X, -u * Y;
+    a.row(2 * k + 1) << 0.0, 0.0, 0.0, X, Y, 1.0, -v * X, -v * Y;
+    b(2 * k) = u;
+    b(2 * k + 1) = v;
   }
-  const Eigen::JacobiSVD<Eigen::Matrix<double, 8, 9>> svd(a, Eigen::ComputeFullV);
-  const Eigen::Matrix<double, 9, 1> h = svd.matrixV().col(8);
+  const Eigen::FullPivLU<Eigen::Matrix<double, 8, 8>> lu(a);
+  if (!lu.isInvertible()) return false;  // 3 of the image points on a line
+  const Eigen::Matrix<double, 8, 1> h = lu.solve(b);
   Eigen::Matrix3d homography;
-  homography << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
+  homography << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1.0;
   const double scale = 2.0 / (homography.col(0).norm() + homography.col(1).norm());
   if (!std::isfinite(scale)) return false;
   homography *= scale;
-  if (homography(2, 2) < 0.0) homography = -homography;  // the tag in front of the camera
-  Eigen::Matrix3d approximate;
-  approximate << homography.col(0), homography.col(1), homography.col(0).cross(homography.col(1));
-  const Eigen::JacobiSVD<Eigen::Matrix3d> nearest(approximate, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  r = nearest.matrixU() * nearest.matrixV().transpose();
-  if (r.determinant() < 0.0) return false;
+  const Eigen::Vector3d c1 = homography.col(0).normalized(), c2 = homography.col(1).normalized();
+  const Eigen::Vector3d sum = (c1 + c2).normalized(), difference = (c1 - c2).normalized();
+  r.col(0) = (sum + difference) / std::sqrt(2.0);
+  r.col(1) = (sum - difference) / std::sqrt(2.0);
+  r.col(2) = r.col(0).cross(r.col(1));
   t = homography.col(2);
   return r.allFinite() && t.allFinite() && t.z() > 0.0;
+}
+
+/// The shortest rotation taking unit vector a to unit vector b (Rodrigues: I + [k]x + [k]x^2 / (1 + a.b)
+/// with k = a x b); false when they are opposite (no unique one).
+inline bool rotationBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Matrix3d& rotation) {
+  const double c = a.dot(b);
+  if (!(c > -1.0 + 1e-9)) return false;
+  const Eigen::Vector3d k = a.cross(b);
+  Eigen::Matrix3d skew;
+  skew << 0.0, -k.z(), k.y(), k.z(), 0.0, -k.x(), -k.y(), k.x(), 0.0;
+  rotation = Eigen::Matrix3d::Identity() + skew + skew * skew / (1.0 + c);
+  return true;
 }
 
 /// (x, y, yaw) in the robot frame of the tag at (R, t): its centre, and the yaw of its normal
@@ -271,13 +288,12 @@ inline Result<TagMeasurement> observeTagCorners(LandmarkId id, const std::array<
   // ambiguity: its normal mirrored about the line of sight); both are refined, the lower wins.
   Eigen::Matrix3d r_mirror = r;
   Eigen::Vector3d t_mirror = t;
-  {
-    const Eigen::Vector3d n = r.col(2), d = t.normalized();
-    const Eigen::Vector3d n_mirror = 2.0 * n.dot(d) * d - n;
-    r_mirror = Eigen::Quaterniond::FromTwoVectors(n, n_mirror).toRotationMatrix() * r;
-  }
+  const Eigen::Vector3d d = t.normalized();
+  Eigen::Matrix3d mirror;  // none for a tag seen edge-on (its normal across the line of sight)
+  const bool mirrored = detail::rotationBetween(r.col(2), 2.0 * r.col(2).dot(d) * d - r.col(2), mirror);
+  if (mirrored) r_mirror = mirror * r;
   const double cost = refine(r, t);
-  const double cost_mirror = refine(r_mirror, t_mirror);
+  const double cost_mirror = mirrored ? refine(r_mirror, t_mirror) : -1.0;
   double mirror_gap = std::numeric_limits<double>::infinity();
   const bool both = cost >= 0.0 && cost_mirror >= 0.0;
   if (both) mirror_gap = std::abs(cost - cost_mirror) / (options.pixel_sigma * options.pixel_sigma);
