@@ -5,6 +5,10 @@ project(comap_examples LANGUAGES CXX)
 
 if(PROJECT_IS_TOP_LEVEL)
   option(COMAP_WITH_NAOQI "Build examples/naoqi against the NAOqi SDK (libqi); fails if not found" OFF)
+  option(COMAP_WITH_APRILTAG "Build comap-tags (libapriltag, yaml-cpp); fails if not found" OFF)
+  if(COMAP_WITH_APRILTAG)
+    find_package(apriltag CONFIG REQUIRED)
+  endif()
   option(COMAP_EXTERN_TEMPLATES "Compile comap's heavy templates once, in comap_instances (comap_add_instances)" ON)
   set(COMAP_INSTANCE_LAYERS core map io sim CACHE STRING "The layers whose instances comap_instances compiles")
   find_package(comap CONFIG REQUIRED)
@@ -33,6 +37,15 @@ add_test(NAME comap_usage_run COMMAND comap-usage)
 
 add_executable(comap-map comap_map.cpp)
 target_link_libraries(comap-map PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
+
+# comap-tags: comap-map from AprilTag images (libapriltag; yaml-cpp reads the camera_info). Its
+# tests run on rendered images, in tests/CMakeLists.txt beside the renderer.
+if(COMAP_WITH_APRILTAG)
+  find_package(yaml-cpp CONFIG REQUIRED)
+  add_executable(comap-tags comap_tags.cpp)
+  target_link_libraries(comap-tags PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11 apriltag::apriltag
+                      apriltag::apriltag-utils yaml-cpp)
+endif()
 
 # comap_map_test(): a tool run on the fixtures in data/tests, checked (comap_map_test_function.cmake).
 include("${CMAKE_CURRENT_SOURCE_DIR}/comap_map_test_function.cmake")

@@ -1,15 +1,11 @@
 // comap-map: map real robots' observations without writing C++. Reads the known landmarks and one
 // observation file per robot, localizes every robot, places and fuses the unknown landmarks, and
 // writes the study's map CSV (stdout or --out) and, on request, an SVG picture of the map.
-#include "command_line.hpp"
+#include "map_report.hpp"
 
 #include <comap/io/csv.hpp>
-#include <comap/io/file_output.hpp>
 #include <comap/io/known_landmarks_csv.hpp>
-#include <comap/io/map_csv.hpp>
 #include <comap/io/observations_csv.hpp>
-#include <comap/io/svg_map.hpp>
-#include <comap/map/map_solver.hpp>
 
 #include <algorithm>
 #include <optional>
@@ -20,11 +16,6 @@
 #include <vector>
 
 namespace {
-
-constexpr int kExitMapComplete = 0;
-constexpr int kExitRobotNotLocalized = 1;
-constexpr int kExitBadInput = tools::kExitBadInput;
-constexpr int kExitCannotWrite = 3;
 
 const char* const kHelp = R"(Usage: comap-map --known FILE --robot NAME=FILE [--robot NAME=FILE ...]
                  [--solver auto|joint|ml|closed|pairwise|robust] [--joint] [--out FILE]
@@ -54,8 +45,10 @@ Options that take a value also accept --option=VALUE.
 
 Input files are CSV: a header line naming the columns (any order, any case), one row per
 line, '#' comment lines and blank lines ignored, fields may be quoted. Metres and radians.
-  known landmarks   id,x,y            id an integer > 0, each id once; x, y in the map frame;
-                                      at least one landmark
+  known landmarks   id,x,y[,yaw]      id an integer > 0, each id once; x, y in the map frame;
+                                      at least one landmark; yaw [rad] (optional, '-' for
+                                      none): the landmark's orientation (a tag's normal),
+                                      written in the map's Orientation column
   observations      id,x,y            the landmark in the robot frame (x forward, y left),
                                       the study's per-robot export; optional columns
                                       sigma_x,sigma_y [m] (default 0.05 m each) and either
@@ -141,15 +134,9 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
     arguments.robots.push_back(robot);
   }
   if (!solver.empty()) {
-    bool found = false;
-    for (const auto candidate : {comap::PoseSolver::kAuto, comap::PoseSolver::kJoint, comap::PoseSolver::kMaximumLikelihood,
-                                 comap::PoseSolver::kClosedForm, comap::PoseSolver::kStudyPairwise, comap::PoseSolver::kRobust}) {
-      if (solver == comap::toString(candidate)) {
-        arguments.solver = candidate;
-        found = true;
-      }
-    }
-    if (!found) return command_line.fail("unknown solver '" + solver + "' (expected auto, joint, ml, closed, pairwise or robust)");
+    const auto named = tools::poseSolverNamed(solver);
+    if (!named) return command_line.fail("unknown solver '" + solver + "' (expected auto, joint, ml, closed, pairwise or robust)");
+    arguments.solver = *named;
   }
   if (joint) arguments.solver = comap::PoseSolver::kJoint;
   if (app.count("--precision") > 0) {
@@ -166,73 +153,6 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   return std::nullopt;
 }
 
-void complain(const std::string& message) { std::fprintf(stderr, "comap-map: %s\n", message.c_str()); }
-
-std::string joinIds(const std::vector<comap::LandmarkId>& ids) {
-  std::string text;
-  for (std::size_t k = 0; k < ids.size(); ++k) text += (k == 0 ? "" : ", ") + std::to_string(ids[k]);
-  return text;
-}
-
-/// Why a robot's known landmarks fail the fit test, in metres: ": landmarks 3 and 7 are ...".
-std::string inconsistency(const comap::SharedMap<double>& map, const comap::RobotEntry<double>& robot) {
-  const auto fit = comap::testFit(comap::associate(map.knownLandmarks(), robot.observations).known);
-  if (!fit || fit->consistent) return " (a misread id no majority outvotes?)";
-  return ": " + comap::describe(*fit) + "; bearings in degrees, a wrong mark size or a misread id?";
-}
-
-/// One line per robot the map could not localize, and notes on rejected landmarks and conflicts.
-/// @return true when every robot was localized
-bool reportRobots(const comap::SharedMap<double>& map, const std::vector<RobotArgument>& robots) {
-  bool all_localized = true;
-  for (std::size_t r = 0; r < robots.size(); ++r) {
-    const comap::RobotEntry<double>& robot = map.robots()[r];
-    std::vector<comap::LandmarkId> known_seen;
-    for (const auto& observation : robot.observations) {
-      if (map.knownLandmarks().contains(observation.id)) known_seen.push_back(observation.id);
-    }
-    const std::string who = "robot '" + robot.name + "' (" + robots[r].file + ")";
-    if (!robot.estimate) {
-      all_localized = false;
-      const std::string seen = known_seen.empty() ? "it sees no known landmark"
-                                                  : "it sees " + std::to_string(known_seen.size()) + ": " + joinIds(known_seen);
-      const std::size_t others = robot.observations.size() - known_seen.size();
-      const bool joint = map.solverUsed() == comap::PoseSolver::kJoint &&
-                         robot.estimate.error() == comap::Error::kTooFewLandmarks;
-      std::string message = who;
-      message += " not localized: ";
-      message += comap::toString(robot.estimate.error());
-      if (joint) message += ", and the joint solve cannot reach it through the others' landmarks";
-      if (robot.estimate.error() == comap::Error::kInconsistentObservations) message += inconsistency(map, robot);
-      message.append(" (").append(seen).append("); left out of the map");
-      if (others > 0) message.append(" with its ").append(std::to_string(others)).append(" other observation(s)");
-      complain(message);
-    } else if (!robot.estimate->rejected.empty()) {
-      complain("note: " + who + " localized without known landmark(s) " + joinIds(robot.estimate->rejected) +
-               " (inconsistent with the others: misread id?)");
-    }
-  }
-  for (const auto& landmark : map.unknownLandmarks()) {
-    if (!landmark.outliers.empty()) {
-      std::string names;
-      for (std::size_t k = 0; k < landmark.outliers.size(); ++k) {
-        names += (k == 0 ? "" : ", ") + landmark.robots[landmark.outliers[k]];
-      }
-      complain("note: unknown landmark " + std::to_string(landmark.id) + ": the placement(s) by " + names +
-               " disagree with the majority and are left out of its fusion (a misread?)");
-    }
-    if (!landmark.conflict) continue;
-    std::string names;
-    for (std::size_t k = 0; k < landmark.robots.size(); ++k) names += (k == 0 ? "" : ", ") + landmark.robots[k];
-    char distance[32];
-    std::snprintf(distance, sizeof(distance), "%.1f", static_cast<double>(landmark.max_mahalanobis_squared));
-    complain("warning: unknown landmark " + std::to_string(landmark.id) + ": the placements by " + names +
-             " disagree (squared Mahalanobis distance " + distance +
-             "); the map keeps the most certain one (two marks with one id, or a misread?)");
-  }
-  return all_localized;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) try {
@@ -247,68 +167,37 @@ int main(int argc, char** argv) try {
   const auto known = comap::io::readKnownLandmarksCsvFile<double>(arguments.known_file);
   if (!known) {
     std::fprintf(stderr, "%s\n", comap::io::toString(known.error()).c_str());
-    return kExitBadInput;
+    return tools::kExitBadInput;
   }
-  for (const auto& landmark : known->all()) {
-    if (const comap::Status added = map.addKnownLandmark(landmark.id, landmark.p_map, landmark.covariance); !added) {
-      complain(arguments.known_file + ": landmark " + std::to_string(landmark.id) + ": " + comap::toString(added.error()));
-      return kExitBadInput;
-    }
-  }
+  if (!tools::addKnownLandmarks(command_line, map, *known, arguments.known_file)) return tools::kExitBadInput;
   for (const auto& robot : arguments.robots) {
     const auto observations = comap::io::readObservationsCsvFile<double>(robot.file);
     if (!observations) {
       std::fprintf(stderr, "%s\n", comap::io::toString(observations.error()).c_str());
-      return kExitBadInput;
+      return tools::kExitBadInput;
     }
     if (const comap::Status added = map.addRobot(robot.name, *observations); !added) {
-      complain(robot.file + ": robot '" + robot.name + "': " + comap::toString(added.error()));
-      return kExitBadInput;
+      command_line.say(robot.file + ": robot '" + robot.name + "': " + comap::toString(added.error()));
+      return tools::kExitBadInput;
     }
   }
 
   comap::SharedMapOptions<double> options;
   options.solver = arguments.solver;
   map.solve(options);
-  const auto solver_in_words = [](comap::PoseSolver solver) {
-    switch (solver) {
-      case comap::PoseSolver::kStudyPairwise: return "the study's pair averaging";
-      case comap::PoseSolver::kClosedForm: return "closed form";
-      case comap::PoseSolver::kMaximumLikelihood: return "maximum likelihood";
-      case comap::PoseSolver::kRobust: return "maximum likelihood on the consensus, misread ids rejected";
-      case comap::PoseSolver::kJoint: return "every robot and unknown landmark in one estimate";
-      case comap::PoseSolver::kAuto: break;
-    }
-    return "auto";
-  };
-  std::string solver_line = std::string("solver: ") + comap::toString(map.solverUsed()) + " (" +
-                            solver_in_words(map.solverUsed());
-  if (arguments.solver == comap::PoseSolver::kAuto) solver_line += ", chosen by auto";
-  complain(solver_line + ")");
-  const bool all_localized = reportRobots(map, arguments.robots);
+  command_line.say(tools::solverLine(map.solverUsed(), arguments.solver));
+  std::vector<std::string> sources;
+  for (const auto& robot : arguments.robots) sources.push_back(robot.file);
+  const bool all_localized = tools::reportRobots(command_line, map, sources);
 
-  comap::io::MapCsvOptions csv_options;
-  csv_options.with_std = arguments.with_std;
-  csv_options.precision = arguments.precision;
-  const std::string csv = comap::io::mapCsvString(map, csv_options);
-  // Both outputs are made before either is written, so a map that cannot be drawn writes nothing.
-  std::string svg;
-  if (!arguments.svg_file.empty()) {
-    comap::io::MapSvgOptions svg_options;
-    svg_options.title = std::string("comap-map: ") + comap::toString(map.solverUsed()) + " solver";
-    auto drawn = comap::io::mapSvgString(map, {}, svg_options);
-    if (!drawn) {
-      complain(arguments.svg_file + ": cannot draw the map: " + comap::toString(drawn.error()) + " (nothing written)");
-      return kExitBadInput;
-    }
-    svg = std::move(*drawn);
-  }
-  std::vector<comap::io::OutputFile> outputs = {{arguments.out_file.empty() ? "-" : arguments.out_file, csv}};
-  if (!arguments.svg_file.empty()) outputs.push_back({arguments.svg_file, std::move(svg)});
-  const comap::io::OutputReport report = comap::io::writeOutputs(outputs);
-  complain(comap::io::describe(report));
-  if (!report.ok()) return kExitCannotWrite;
-  return all_localized ? kExitMapComplete : kExitRobotNotLocalized;
+  tools::MapOutputs outputs;
+  outputs.out_file = arguments.out_file;
+  outputs.svg_file = arguments.svg_file;
+  outputs.csv.with_std = arguments.with_std;
+  outputs.csv.precision = arguments.precision;
+  outputs.svg_title = std::string("comap-map: ") + comap::toString(map.solverUsed()) + " solver";
+  if (const int written = tools::writeMap(command_line, map, outputs); written != tools::kExitMapComplete) return written;
+  return all_localized ? tools::kExitMapComplete : tools::kExitRobotNotLocalized;
 } catch (const std::exception& error) {  // CLI11 or the standard library, never comap
   std::fprintf(stderr, "%s: internal error: %s\n", "comap-map", error.what());
   return tools::kExitBadInput;

@@ -1,11 +1,12 @@
 // readKnownLandmarksCsv from raw bytes: it fails with a located message, or what it read,
-// written back with the shortest exact numbers, reads again as the same landmarks.
+// written back with the shortest exact numbers, reads again as the same landmarks (yaws included).
 #include "support/fuzz_input.hpp"
 #include "support/parse_checks.hpp"
 
 #include <comap/io/known_landmarks_csv.hpp>
 
 #include <sstream>
+#include <string>
 
 namespace {
 
@@ -17,12 +18,14 @@ template <typename Scalar> void checkOne(const std::string& text) {
     return;
   }
   std::ostringstream out;
-  out << "id,x,y\n";
+  out << "id,x,y,yaw\n";
   for (const auto& landmark : parsed->all()) {
     COMAP_FUZZ_CHECK(landmark.id > 0);
     COMAP_FUZZ_CHECK(landmark.p_map.allFinite());
+    COMAP_FUZZ_CHECK(!landmark.oriented || (landmark.yaw > -comap::pi<Scalar> && landmark.yaw <= comap::pi<Scalar>));
     out << landmark.id << ',' << comap::io::shortestNumberText(landmark.p_map.x()) << ','
-        << comap::io::shortestNumberText(landmark.p_map.y()) << '\n';
+        << comap::io::shortestNumberText(landmark.p_map.y()) << ','
+        << (landmark.oriented ? comap::io::shortestNumberText(landmark.yaw) : std::string("-")) << '\n';
   }
   std::istringstream again(out.str());
   const auto reread = comap::io::readKnownLandmarksCsv<Scalar>(again, "again.csv");
@@ -31,6 +34,8 @@ template <typename Scalar> void checkOne(const std::string& text) {
   for (std::size_t k = 0; k < parsed->all().size(); ++k) {
     COMAP_FUZZ_CHECK(reread->all()[k].id == parsed->all()[k].id);
     COMAP_FUZZ_CHECK(reread->all()[k].p_map == parsed->all()[k].p_map);
+    COMAP_FUZZ_CHECK(reread->all()[k].oriented == parsed->all()[k].oriented);
+    COMAP_FUZZ_CHECK(reread->all()[k].yaw == parsed->all()[k].yaw);
   }
 }
 

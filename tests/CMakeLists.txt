@@ -59,6 +59,72 @@ target_compile_definitions(comap_tests PRIVATE COMAP_EXAMPLES_DIR="${PROJECT_SOU
 include("${PROJECT_SOURCE_DIR}/cmake/comapTestSuites.cmake")
 comap_add_suite_tests(comap_tests ${comap_test_sources})
 
+# The study's room with AprilTags (support/tag_room.hpp), rendered by comap-render-tag-room into
+# pictures comap-tags reads, and comap-tags run on them (examples/comap_map_test_function.cmake).
+if(COMAP_WITH_APRILTAG AND COMAP_BUILD_EXAMPLES)
+  add_executable(comap-render-tag-room tools/render_tag_room.cpp)
+  target_include_directories(comap-render-tag-room PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_link_libraries(comap-render-tag-room PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings apriltag::apriltag apriltag::apriltag-utils)
+  set(room "${CMAKE_CURRENT_BINARY_DIR}/tag_room")
+  add_test(NAME comap_tags_render_room COMMAND comap-render-tag-room "${room}")
+  set_tests_properties(comap_tags_render_room PROPERTIES FIXTURES_SETUP tag_room)
+  include("${PROJECT_SOURCE_DIR}/examples/comap_map_test_function.cmake")
+  set(camera --camera ${room}/camera.yaml --size 0.16 --mount 0,0,0.45)
+  set(blue --robot bluenao=${room}/bluenao_0.pgm --robot bluenao=${room}/bluenao_1.pgm@-1.05
+           --robot bluenao=${room}/bluenao_2.pgm@1.57)
+  set(orange --robot orangenao=${room}/orangenao_3.pgm --robot orangenao=${room}/orangenao_4.pgm@1.31
+             --robot orangenao=${room}/orangenao_5.pgm@-1.57)
+  set(tags_tests "")
+  macro(comap_tags_test name)
+    comap_map_test(${name} PROGRAM comap-tags TEST_PREFIX comap_tags_ ${ARGN})
+    list(APPEND tags_tests comap_tags_${name})
+  endmacro()
+  # Within 0.05 m and 0.03 rad of the truth (support/tag_room.hpp), the unknown tags within 0.05 m.
+  comap_tags_test(maps_the_room EXIT 0 ARGS ${camera} --known ${room}/known_tags.csv ${blue} ${orange} --out map.csv --svg map.svg
+                  FILE map.csv FILE_HAS "Robot,bluenao," "UnknownLandmark,114,"
+                  STDERR_HAS "comap-tags: solver: ml (maximum likelihood, chosen by auto)" "wrote map.csv, map.svg" EXISTS map.svg)
+  comap_tags_test(robots_and_tags_within_the_targets EXIT 0 ARGS ${camera} --known ${room}/known_tags.csv ${blue} ${orange}
+                  ROBOT_NEAR bluenao:0.750:0.600:1.570:50:30 orangenao:1.800:0.400:1.570:50:30
+                  LANDMARK_NEAR 84:1.160:0.840:50 107:0.000:0.500:50 108:1.230:0.400:50 112:1.230:0.650:50 114:2.400:0.300:50)
+  comap_tags_test(one_image_one_known_tag_localizes EXIT 0 ARGS ${camera} --known ${room}/known_tags.csv
+                  --robot orangenao=${room}/orangenao_3.pgm ROBOT_NEAR orangenao:1.800:0.400:1.570:50:30)
+  comap_tags_test(robot_without_known_tags EXIT 1 ARGS ${camera} --known ${room}/known_tags.csv
+                  --robot bluenao=${room}/bluenao_2.pgm@1.57 ${orange}
+                  STDERR_HAS "robot 'bluenao' (${room}/bluenao_2.pgm) not localized" STDOUT_HAS "Robot,orangenao,")
+  comap_tags_test(missing_image EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=missing.pgm --out map.csv
+                  STDERR_HAS "missing.pgm: cannot open file for reading" NO_FILES map.csv)
+  comap_tags_test(truncated_image EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=short.pgm --out map.csv
+                  SETUP "write:short.pgm:P5\n640 480\n255\nabc" STDERR_HAS "short.pgm: truncated: 640x480 pixels need 307200 bytes"
+                  NO_FILES map.csv)
+  comap_tags_test(plain_text_image EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=plain.pgm
+                  SETUP "write:plain.pgm:P2 2 2 255 0 0 0 0" STDERR_HAS "plain.pgm: a plain-text or 1-bit PNM (P2)")
+  comap_tags_test(image_of_another_size EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=small.pgm
+                  SETUP "write:small.pgm:P5\n2 2\n255\nabcd" STDERR_HAS "small.pgm: 2x2 pixels, but ${room}/camera.yaml is calibrated for 640x480")
+  comap_tags_test(header_on_one_line EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=one_line.pgm
+                  SETUP "write:one_line.pgm:P5 2 2 255 abcd" STDERR_HAS "one_line.pgm: a PNM header whose maximum value does not end its line")
+  comap_tags_test(not_an_image EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=known.csv
+                  STDERR_HAS "known.csv: not a PNM or JPEG image")
+  set(room_images --known ${room}/known_tags.csv ${blue} --size 0.16 --out map.csv)
+  comap_tags_test(skewed_camera EXIT 2 ARGS --camera camera_skewed.yaml ${room_images}
+                  STDERR_HAS "camera_skewed.yaml:5:3: camera_matrix: expected [fx, 0, cx, 0, fy, cy, 0, 0, 1] (no skew)" NO_FILES map.csv)
+  comap_tags_test(fisheye_camera EXIT 2 ARGS --camera camera_fisheye.yaml ${room_images}
+                  STDERR_HAS "camera_fisheye.yaml:8:19: distortion_model 'equidistant' is not supported" NO_FILES map.csv)
+  comap_tags_test(broken_camera_yaml EXIT 2 ARGS --camera camera_broken.yaml ${room_images}
+                  STDERR_HAS "camera_broken.yaml:" NO_FILES map.csv)
+  comap_tags_test(camera_without_matrix EXIT 2 ARGS --camera camera_no_k.yaml ${room_images}
+                  STDERR_HAS "camera_no_k.yaml:1:1: missing 'camera_matrix'" NO_FILES map.csv)
+  comap_tags_test(missing_camera EXIT 2 ARGS --camera nowhere.yaml ${room_images} STDERR_HAS "nowhere.yaml: cannot open file for reading")
+  comap_tags_test(unknown_family EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv ${blue} --family tag99h1
+                  STDERR_HAS "comap-tags: unknown tag family 'tag99h1' (expected tag36h11, ")
+  comap_tags_test(size_in_millimetres EXIT 2 ARGS --camera ${room}/camera.yaml --size 160 --known ${room}/known_tags.csv ${blue}
+                  STDERR_HAS "a tag over 10 m? comap takes metres")
+  comap_tags_test(pan_in_degrees EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=${room}/bluenao_2.pgm@90
+                  STDERR_HAS "PAN must be within [-pi, pi] rad (given in degrees?)")
+  comap_tags_test(known_yaw_in_degrees EXIT 2 ARGS ${camera} --known known_tags_degrees.csv ${blue}
+                  STDERR_HAS "known_tags_degrees.csv:2:14: yaw -90 is outside [-pi, pi]")
+  set_tests_properties(${tags_tests} PROPERTIES FIXTURES_REQUIRED tag_room)
+endif()
+
 # The layers point one way (README "Architecture"): no header includes a layer above its own.
 add_test(NAME comap_layers COMMAND "${CMAKE_COMMAND}" "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"
                                    -P "${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake")

@@ -2,66 +2,40 @@
 // (support/tag_render.hpp: libapriltag's own codes, anti-aliased, blurred, noisy), found by
 // libapriltag's detector, converted by observeAprilTag(), checked against the truth.
 #include <comap/adapters/apriltag.hpp>
+#include <comap/adapters/apriltag_detector.hpp>
 
 #include <comap/core/angles.hpp>
 #include <comap/core/correspondence.hpp>
 #include <comap/core/known_landmarks.hpp>
 #include <comap/core/ml_pose_solver.hpp>
+#include <comap/io/map_csv.hpp>
+#include <comap/map/shared_map.hpp>
 
 #include "support/error_checks.hpp"
 #include "support/tag_render.hpp"
+#include "support/tag_room.hpp"
 
 #include <doctest/doctest.h>
 
-#include <apriltag/common/zarray.h>
-#include <apriltag/tag36h11.h>
 
 #include <Eigen/Cholesky>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <map>
+#include <sstream>
+#include <string>
 #include <memory>
 #include <random>
 #include <vector>
 
 namespace {
 
-/// libapriltag's detector for tag36h11 at full resolution, one thread.
-class Tag36h11Detector {
- public:
-  Tag36h11Detector() : family_(tag36h11_create()), detector_(apriltag_detector_create()) {
-    apriltag_detector_add_family_bits(detector_, family_, 1);
-    detector_->quad_decimate = 1.0f;  // at 2 (half resolution) the yaw RMS was 4.4 deg, NEES 12: far tags lose their corners
-    detector_->nthreads = 1;
-  }
-  ~Tag36h11Detector() {
-    apriltag_detector_destroy(detector_);
-    tag36h11_destroy(family_);
-  }
-  Tag36h11Detector(const Tag36h11Detector&) = delete;
-  Tag36h11Detector& operator=(const Tag36h11Detector&) = delete;
-
-  apriltag_family_t* family() const { return family_; }
-
-  /// Every detection in @p image, copied out (corners, id), with the detector's own records freed.
-  std::vector<apriltag_detection_t> detect(comap::test::GrayImage& image) const {
-    image_u8_t view{image.width, image.height, image.width, image.pixels.data()};
-    zarray_t* found = apriltag_detector_detect(detector_, &view);
-    std::vector<apriltag_detection_t> detections;
-    for (int k = 0; k < zarray_size(found); ++k) {
-      apriltag_detection_t* detection = nullptr;
-      zarray_get(found, k, &detection);
-      apriltag_detection_t copy = *detection;
-      copy.H = nullptr;  // freed below with the rest
-      detections.push_back(copy);
-    }
-    apriltag_detections_destroy(found);
-    return detections;
-  }
-
- private:
-  apriltag_family_t* family_;
-  apriltag_detector_t* detector_;
-};
+/// libapriltag's tag36h11 detector as the adapter documents it: full resolution, one thread.
+std::vector<apriltag_detection_t> detectIn(const comap::AprilTagDetector& detector, const comap::test::GrayImage& image) {
+  return detector.detect(image.pixels.data(), image.width, image.height, image.width);
+}
 
 const comap::PinholeCamera kCamera{500.0, 500.0, 319.5, 239.5, {}};
 
@@ -69,7 +43,7 @@ const comap::PinholeCamera kCamera{500.0, 500.0, 319.5, 239.5, {}};
 
 TEST_SUITE("apriltag") {
 TEST_CASE("rendered tag36h11 tags at 1 to 4 m and up to 60 deg off-axis: errors within the targets, NEES of 3 degrees") {
-  const Tag36h11Detector detector;
+  const comap::AprilTagDetector detector(comap::AprilTagFamily::kTag36h11);
   const Eigen::Isometry3d T_robot_camera = comap::test::forwardCamera(0.5);
   comap::TagObservationOptions options;
   options.tag_size = 0.16;
@@ -89,8 +63,8 @@ TEST_CASE("rendered tag36h11 tags at 1 to 4 m and up to 60 deg off-axis: errors 
     const double yaw = comap::wrapAngle(bearing + M_PI + turn);  // facing the robot, turned by `turn`
     const int index = 1 + k % 40;
     const Eigen::Isometry3d T_camera_tag = T_robot_camera.inverse() * comap::test::robotTagPose(centre, yaw);
-    auto image = comap::test::renderTags(kCamera, {{detector.family(), index, T_camera_tag, 0.16}}, {}, rng);
-    const auto detections = detector.detect(image);
+    auto image = comap::test::renderTags(kCamera, {{detector.tags(), index, T_camera_tag, 0.16}}, {}, rng);
+    const auto detections = detectIn(detector, image);
     REQUIRE(detections.size() <= 1);
     if (detections.empty()) {
       ++missed;
@@ -155,7 +129,7 @@ TEST_CASE("rendered tag36h11 tags at 1 to 4 m and up to 60 deg off-axis: errors 
 }
 
 TEST_CASE("one known tag localizes a robot from its image, through a distorted lens") {
-  const Tag36h11Detector detector;
+  const comap::AprilTagDetector detector(comap::AprilTagFamily::kTag36h11);
   comap::PinholeCamera camera = kCamera;
   camera.distortion = {-0.25, 0.08, 0.001, -0.0005, 0.0};  // a wide lens's barrel distortion
   const Eigen::Isometry3d T_robot_camera = comap::test::forwardCamera(0.5);
@@ -169,8 +143,8 @@ TEST_CASE("one known tag localizes a robot from its image, through a distorted l
   const Eigen::Isometry3d T_camera_tag =
       T_robot_camera.inverse() * comap::test::robotTagPose({tag_robot.x(), tag_robot.y(), 0.5}, tag_yaw_robot);
   std::mt19937 rng(7);
-  auto image = comap::test::renderTags(camera, {{detector.family(), 7, T_camera_tag, 0.16}}, {}, rng);
-  const auto detections = detector.detect(image);
+  auto image = comap::test::renderTags(camera, {{detector.tags(), 7, T_camera_tag, 0.16}}, {}, rng);
+  const auto detections = detectIn(detector, image);
   REQUIRE(detections.size() == 1);
   comap::TagObservationOptions options;
   options.tag_size = 0.16;
@@ -239,5 +213,75 @@ TEST_CASE("tags too small, too oblique or of a bad camera are refused with a nam
   floor_tag.translation() = Eigen::Vector3d(1.5, 0.0, 0.0);
   CHECK(comap::test::errorOf(comap::observeTagCorners(3, cornersOf(robot.T_robot_camera.inverse() * floor_tag), kCamera, robot)) ==
         comap::Error::kDegenerateGeometry);
+}
+
+TEST_CASE("two robots map the study's room from their images: pixels to map CSV") {
+  const comap::test::TagRoom room = comap::test::studyTagRoom();
+  const comap::AprilTagDetector detector(comap::AprilTagFamily::kTag36h11);
+  comap::SharedMap<double> map;
+  for (const auto& tag : room.tags) {
+    if (tag.known) REQUIRE(map.addOrientedKnownLandmark(tag.id, tag.p_map, tag.yaw_map));
+  }
+  std::mt19937 rng(2017);
+  comap::TagObservationOptions options;
+  options.tag_size = room.tag_size;
+  std::map<std::string, std::map<comap::LandmarkId, comap::Observation<double>>> seen;  // the most certain view of each
+  int detected = 0, rendered = 0;
+  for (const auto& view : room.views) {
+    const auto placed = comap::test::visibleTags(room, view, detector.tags());
+    rendered += int(placed.size());
+    const auto image = comap::test::renderView(room, view, detector.tags(), rng);
+    options.T_robot_camera = comap::test::pannedCamera(room.camera_height, view.pan);
+    for (const auto& detection : detectIn(detector, image)) {
+      const auto measurement = comap::observeAprilTag(detection, room.camera, options);
+      REQUIRE_MESSAGE(measurement, comap::test::messageOf(measurement));
+      ++detected;
+      const auto& o = measurement->observation;
+      auto& kept = seen[view.robot];
+      if (kept.count(o.id) == 0 || o.covariance.trace() < kept.at(o.id).covariance.trace()) kept[o.id] = o;
+    }
+  }
+  CHECK(detected == rendered);  // every tag in view found, nothing else
+  for (const auto& [name, truth] : room.robots) {
+    std::vector<comap::Observation<double>> observations;
+    for (const auto& [id, observation] : seen[name]) observations.push_back(observation);
+    REQUIRE(map.addRobot(name, observations));
+  }
+  map.solve();
+  // Through the map CSV, as comap-tags writes it: 3 decimals, read back.
+  std::istringstream csv(comap::io::mapCsvString(map));
+  const auto rows = comap::io::readMapCsv<double>(csv, "map.csv");
+  REQUIRE_MESSAGE(rows, comap::io::toString(rows.error()));
+  REQUIRE(rows->robots.size() == room.robots.size());
+  for (const auto& robot : rows->robots) {
+    const comap::Pose2<double> truth = comap::test::robotPose(room, robot.name);
+    INFO(robot.name << " at " << robot.T_map_robot.x << ", " << robot.T_map_robot.y << ", " << robot.T_map_robot.heading);
+    CHECK(std::hypot(robot.T_map_robot.x - truth.x, robot.T_map_robot.y - truth.y) <= 0.05);
+    CHECK(std::abs(comap::wrapAngle(robot.T_map_robot.heading - truth.heading)) <= 0.03);
+  }
+  int unknown = 0;
+  for (const auto& tag : room.tags) unknown += tag.known ? 0 : 1;
+  REQUIRE(int(rows->unknown_landmarks.size()) == unknown);  // each seen by one robot at least
+  for (const auto& landmark : rows->unknown_landmarks) {
+    const auto truth = std::find_if(room.tags.begin(), room.tags.end(), [&](const auto& tag) { return tag.id == landmark.id; });
+    REQUIRE(truth != room.tags.end());
+    INFO("tag " << landmark.id << " at " << landmark.p_map.transpose());
+    CHECK((landmark.p_map - truth->p_map).norm() <= 0.05);
+    REQUIRE(landmark.yaw.has_value());
+    CHECK(std::abs(comap::wrapAngle(*landmark.yaw - truth->yaw_map)) <= 0.1);
+  }
+}
+
+TEST_CASE("AprilTagDetector: families by name, and an empty image has no detections") {
+  CHECK((comap::aprilTagFamilyNamed("tag36h11").value() == comap::AprilTagFamily::kTag36h11));
+  CHECK(std::string(comap::toString(comap::AprilTagFamily::kTagStandard41h12)) == "tagStandard41h12");
+  CHECK(comap::test::errorOf(comap::aprilTagFamilyNamed("36h11")) == comap::Error::kMalformedInput);
+  CHECK(comap::aprilTagFamilyNames().find("tagCircle21h7") != std::string::npos);
+  const comap::AprilTagDetector detector(comap::AprilTagFamily::kTag25h9);
+  CHECK((detector.family() == comap::AprilTagFamily::kTag25h9));
+  CHECK(detector.detect(nullptr, 0, 0, 0).empty());
+  const std::vector<std::uint8_t> grey(64 * 48, 128);
+  CHECK(detector.detect(grey.data(), 64, 48, 32).empty());  // a stride below the width
+  CHECK(detector.detect(grey.data(), 64, 48, 64).empty());  // nothing in a plain image
 }
 }

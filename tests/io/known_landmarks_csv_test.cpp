@@ -46,6 +46,30 @@ TEST_CASE_TEMPLATE("known landmark columns may come in any order and any case", 
   CHECK(landmarks->all()[0].p_map.y() == Scalar(2.5));
 }
 
+TEST_CASE_TEMPLATE("a yaw column makes oriented landmarks; '-' or an empty field leaves one a point", Scalar, float, double) {
+  const auto landmarks = parseKnown<Scalar>("id,x,y,yaw\n68,1.11,2.40,-1.5708\n119,1.60,1.89,-\n85,0.75,2.15,\n3,0,0,-3.141592653589793\n");
+  REQUIRE_MESSAGE(landmarks, test::messageOf(landmarks));
+  const auto& all = landmarks->all();
+  REQUIRE(all.size() == 4);
+  CHECK(all[0].oriented);
+  CHECK(all[0].yaw == Scalar(-1.5708));
+  CHECK(all[0].yaw_variance == Scalar(0));  // surveyed
+  CHECK_FALSE(all[1].oriented);
+  CHECK_FALSE(all[2].oriented);
+  CHECK(all[3].oriented);
+  CHECK(all[3].yaw == doctest::Approx(3.141592653589793).epsilon(1e-6));  // -pi is the heading pi: kept in (-pi, pi]
+  // Degrees are refused at the field, with their reading in radians.
+  const auto degrees = parseKnown<Scalar>("id,x,y,yaw\n68,1.11,2.40,-90\n");
+  CHECK(test::errorOf(degrees) == comap::Error::kBearingOutOfRange);
+  CHECK(test::messageOf(degrees) ==
+        "known.csv:2:14: yaw -90 is outside [-pi, pi]: given in degrees? comap takes radians (-90 deg = -1.5708 rad)");
+  const auto wrapped = parseKnown<Scalar>("id,x,y,yaw\n68,1.11,2.40,4\n");
+  CHECK(test::messageOf(wrapped) == "known.csv:2:14: yaw 4 is outside [-pi, pi]: comap takes yaws in (-pi, pi] (4 rad wraps to "
+                                    "-2.28319 rad); given in degrees? comap takes radians (4 deg = 0.0698132 rad)");
+  CHECK(test::errorOf(parseKnown<Scalar>("id,x,y,yaw\n68,1.11,2.40,nan\n")) == comap::Error::kNonFiniteInput);
+  CHECK(test::errorOf(parseKnown<Scalar>("id,x,y,yaw\n68,1.11,2.40,east\n")) == comap::Error::kMalformedInput);
+}
+
 TEST_CASE_TEMPLATE("a file without known landmarks is one error at its header", Scalar, float, double) {
   const auto header_only = parseKnown<Scalar>("# surveyed marks\nid,x,y\n# nothing yet\n\n");
   CHECK(test::errorOf(header_only) == comap::Error::kEmptyInput);
@@ -69,7 +93,7 @@ TEST_CASE_TEMPLATE("bad known landmark files name file line and column", Scalar,
   SUBCASE("unknown column") {
     const auto r = parseKnown<Scalar>("# c\nid,x,y,z\n1,2,3,4\n");
     CHECK(test::errorOf(r) == comap::Error::kMalformedInput);
-    CHECK(test::messageOf(r) == "known.csv:2:8: unknown column 'z' (known columns: id, x, y)");
+    CHECK(test::messageOf(r) == "known.csv:2:8: unknown column 'z' (known columns: id, x, y, yaw)");
   }
   SUBCASE("column given twice") {
     const auto r = parseKnown<Scalar>("id,x, X,y\n");

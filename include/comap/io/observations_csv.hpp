@@ -44,24 +44,9 @@ template <typename Scalar> Result<Scalar, ParseError> parseSigmaField(const CsvR
   return *sigma;
 }
 
-/// @p value to 6 significant digits, locale-independent (std::to_chars), e.g. 0.785398.
-inline std::string sixDigitText(double value) {
-  char buffer[32];
-  const auto [stop, status] = std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, 6);
-  COMAP_ASSERT(status == std::errc());
-  return std::string(buffer, stop);
-}
-
-/// @brief Why bearing @p text (= @p bearing, |bearing| > pi) is refused, with its reading as
-/// degrees (deg pi / 180 rad) and, when |bearing| <= 2 pi, wrapped to (-pi, pi] (bearing -+ 2 pi).
+/// @brief Why bearing @p text (= @p bearing, |bearing| > pi) is refused (angleOutOfRangeMessage()).
 inline std::string bearingOutOfRangeMessage(const std::string& text, double bearing) {
-  const std::string in_radians = sixDigitText(bearing * pi<double> / 180.0);
-  std::string message = "bearing " + text + " is outside [-pi, pi]: ";
-  if (std::abs(bearing) <= 2 * pi<double>) {
-    const double wrapped = bearing > 0 ? bearing - 2 * pi<double> : bearing + 2 * pi<double>;
-    message += "comap takes bearings in (-pi, pi] (" + text + " rad wraps to " + sixDigitText(wrapped) + " rad); ";
-  }
-  return message + "given in degrees? comap takes radians (" + text + " deg = " + in_radians + " rad)";
+  return angleOutOfRangeMessage("bearing", text, bearing);
 }
 
 /// @brief The covariance entry c of an x, y row from field @p index: the value itself for

@@ -1,0 +1,429 @@
+// comap-tags: map a room from the robots' camera images of AprilTags. Reads the camera's ROS
+// camera_info YAML, the known tags and per robot one or more images, detects the tags with
+// libapriltag, turns each into an oriented observation (adapters/apriltag.hpp), localizes every
+// robot, places and fuses the unknown tags, and writes the map CSV and, on request, its SVG:
+// comap-map's solvers, outputs and exit statuses, from pixels.
+#include "camera_info.hpp"
+#include "map_report.hpp"
+
+#include <comap/adapters/apriltag.hpp>
+#include <comap/adapters/apriltag_detector.hpp>
+#include <comap/core/angles.hpp>
+#include <comap/io/known_landmarks_csv.hpp>
+
+#include <apriltag/common/image_u8.h>
+#include <apriltag/common/pjpeg.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace {
+
+const char* const kHelp = R"(Usage: comap-tags --camera FILE --size METRES --known FILE
+                  --robot NAME=IMAGE[@PAN] [--robot NAME=IMAGE[@PAN] ...]
+                  [--family NAME] [--mount X,Y,Z[,PITCH]] [--pixel-sigma PX] [--id-offset N]
+                  [--solver auto|joint|ml|closed|pairwise|robust] [--joint] [--out FILE]
+                  [--svg FILE] [--with-std] [--precision N]
+
+Detect the AprilTags in each robot's images, localize each robot from the known tags it saw
+(one known tag with its yaw is enough), place the unknown tags it saw in the map, fuse the
+robots' placements, and print the shared map as CSV, as comap-map does.
+
+Options:
+  --camera FILE         the camera's intrinsics: a ROS camera_info YAML (image_width,
+                        image_height, camera_matrix, distortion_model plumb_bob or none,
+                        distortion_coefficients), as camera calibration tools write it
+  --size METRES         the tags' size: the side of the black square whose corners the
+                        detector finds (required; every tag the same size)
+  --known FILE          known tags, map frame: CSV id,x,y[,yaw] (yaw [rad]: the direction of
+                        the tag's outward normal, e.g. a tag on a wall facing +x has yaw 0;
+                        '-' or left out: a point)
+  --robot NAME=IMAGE[@PAN]
+                        one image a robot took, PNM (P5 grey, P6 colour) or baseline JPEG;
+                        give --robot again with the same NAME for more images from the same
+                        spot. PAN [rad]: the camera turned by PAN about the robot's z axis
+                        from its mount (a head's yaw, a pan unit), counter-clockwise; 0 if
+                        left out
+  --family NAME         tag family (default tag36h11): tag36h11, tag25h9, tag16h5,
+                        tagStandard41h12, tagStandard52h13, tagCircle21h7, tagCircle49h12,
+                        tagCustom48h12
+  --mount X,Y,Z[,PITCH] the camera in the robot frame (x forward, y left, z up) [m], and its
+                        pitch [rad, down positive]; default 0,0,0,0: at the robot's origin,
+                        looking along its x axis
+  --pixel-sigma PX      each corner coordinate's standard deviation (default 0.14 px)
+  --id-offset N         the comap id is the tag's id + N (default 0; comap's id 0 means "no
+                        mark", so a tag 0 needs N > 0)
+  --solver NAME, --joint, --out FILE, --svg FILE, --with-std, --precision N
+                        as comap-map (see comap-map --help)
+  -h, --help            print this help and exit
+Options that take a value also accept --option=VALUE.
+
+Each image must have camera_info's image size. A tag seen in several images of one robot is
+fused (information-weighted, its yaw too). A detection too small, too oblique or of a tag
+with an unknown orientation on the floor is left out with a note; a tag whose yaw the image
+cannot tell (the planar ambiguity of a small or distant tag) is used as a point.
+
+Output, messages and exit status as comap-map: the map CSV (Type,ID,X,Y,Orientation; a
+tag's Orientation is its yaw), notes on standard error ("FILE: ..."), exit 0 every robot
+localized, 1 not every robot, 2 bad command line or input (an unreadable image, bad
+intrinsics, an unknown family: "FILE: message"; nothing written), 3 an output not written.
+)";
+
+struct ImageArgument {
+  std::string robot;
+  std::string file;
+  double pan = 0.0;
+};
+
+struct Arguments {
+  std::string camera_file;
+  std::string known_file;
+  std::vector<ImageArgument> images;
+  comap::AprilTagFamily family = comap::AprilTagFamily::kTag36h11;
+  double tag_size = 0.0;
+  Eigen::Vector4d mount = Eigen::Vector4d::Zero();  // x, y, z, pitch
+  double pixel_sigma = comap::TagObservationOptions{}.pixel_sigma;
+  comap::LandmarkId id_offset = 0;
+  comap::PoseSolver solver = comap::PoseSolver::kAuto;
+  tools::MapOutputs outputs;
+};
+
+/// @p text as a finite number, or nothing (the whole text, no trailing characters).
+std::optional<double> number(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double value = std::stod(text, &used);
+    if (used != text.size() || !std::isfinite(value)) return std::nullopt;
+    return value;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& command_line, Arguments& arguments) {
+  CLI::App& app = command_line.app();
+  std::vector<std::string> camera, known, robots;
+  std::string family, size, mount, pixel_sigma, id_offset, solver, precision;
+  bool joint = false;
+  app.add_option("--camera", camera);
+  app.add_option("--known", known);
+  app.add_option("--robot", robots);
+  app.add_option("--family", family);
+  app.add_option("--size", size);
+  app.add_option("--mount", mount);
+  app.add_option("--pixel-sigma", pixel_sigma);
+  app.add_option("--id-offset", id_offset);
+  app.add_option("--solver", solver);
+  app.add_flag("--joint", joint);
+  app.add_option("--out", arguments.outputs.out_file);
+  app.add_option("--svg", arguments.outputs.svg_file);
+  app.add_flag("--with-std", arguments.outputs.csv.with_std);
+  app.add_option("--precision", precision);
+  if (const auto stop = command_line.parse(argc, argv)) return stop;
+  if (camera.size() > 1) return command_line.fail("option '--camera' given twice");
+  if (known.size() > 1) return command_line.fail("option '--known' given twice");
+  if (camera.empty()) return command_line.fail("missing '--camera FILE'");
+  if (known.empty()) return command_line.fail("missing '--known FILE'");
+  arguments.camera_file = camera.front();
+  arguments.known_file = known.front();
+  if (app.count("--size") == 0) return command_line.fail("missing '--size METRES'");
+  const auto tag_size = number(size);
+  if (!tag_size || !(*tag_size > 0.0)) return command_line.fail("'--size " + size + "': expected a size > 0 in metres");
+  if (*tag_size > 10.0) return command_line.fail("'--size " + size + "': a tag over 10 m? comap takes metres (0.16, not 160)");
+  arguments.tag_size = *tag_size;
+  if (!family.empty()) {
+    const auto named = comap::aprilTagFamilyNamed(family);
+    if (!named) return command_line.fail("unknown tag family '" + family + "' (expected " + comap::aprilTagFamilyNames() + ")");
+    arguments.family = *named;
+  }
+  if (!mount.empty()) {
+    std::vector<double> values;
+    std::size_t start = 0;
+    for (std::size_t comma = 0; comma != std::string::npos; start = comma + 1) {
+      comma = mount.find(',', start);
+      const auto value = number(mount.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (!value) return command_line.fail("'--mount " + mount + "': expected X,Y,Z or X,Y,Z,PITCH (metres, radians)");
+      values.push_back(*value);
+    }
+    if (values.size() != 3 && values.size() != 4) return command_line.fail("'--mount " + mount + "': expected 3 or 4 numbers");
+    if (values.size() == 4 && !(std::abs(values[3]) < comap::pi<double> / 2.0)) {
+      return command_line.fail("'--mount " + mount + "': the pitch must be within (-pi/2, pi/2) rad (given in degrees?)");
+    }
+    for (std::size_t k = 0; k < values.size(); ++k) arguments.mount(static_cast<Eigen::Index>(k)) = values[k];
+  }
+  if (!pixel_sigma.empty()) {
+    const auto sigma = number(pixel_sigma);
+    if (!sigma || !(*sigma > 0.0)) return command_line.fail("'--pixel-sigma " + pixel_sigma + "': expected a number > 0 [px]");
+    arguments.pixel_sigma = *sigma;
+  }
+  if (!id_offset.empty()) {
+    const auto offset = number(id_offset);
+    if (!offset || *offset < 0.0 || *offset != std::floor(*offset) || *offset > 1e9) {
+      return command_line.fail("'--id-offset " + id_offset + "': expected a whole number >= 0");
+    }
+    arguments.id_offset = static_cast<comap::LandmarkId>(*offset);
+  }
+  for (const std::string& value : robots) {
+    const std::size_t equals = value.find('=');
+    if (equals == std::string::npos || equals == 0 || equals + 1 == value.size()) {
+      return command_line.fail("'--robot " + value + "': expected NAME=IMAGE[@PAN]");
+    }
+    ImageArgument image{value.substr(0, equals), value.substr(equals + 1)};
+    if (const std::size_t at = image.file.rfind('@'); at != std::string::npos) {
+      const auto pan = number(image.file.substr(at + 1));
+      if (!pan || at == 0) return command_line.fail("'--robot " + value + "': expected NAME=IMAGE@PAN, PAN in radians");
+      if (!(std::abs(*pan) <= comap::pi<double>)) {
+        return command_line.fail("'--robot " + value + "': PAN must be within [-pi, pi] rad (given in degrees?)");
+      }
+      image.pan = *pan;
+      image.file = image.file.substr(0, at);
+    }
+    arguments.images.push_back(image);
+  }
+  if (arguments.images.empty()) return command_line.fail("missing '--robot NAME=IMAGE'");
+  if (!solver.empty()) {
+    const auto named = tools::poseSolverNamed(solver);
+    if (!named) return command_line.fail("unknown solver '" + solver + "' (expected auto, joint, ml, closed, pairwise or robust)");
+    arguments.solver = *named;
+  }
+  if (joint) arguments.solver = comap::PoseSolver::kJoint;
+  if (app.count("--precision") > 0) {
+    if (precision.size() != 1 || precision[0] < '0' || precision[0] > '9') {
+      return command_line.fail("'--precision " + precision + "': expected a digit from 0 to 9");
+    }
+    arguments.outputs.csv.precision = precision[0] - '0';
+  }
+  const tools::MapOutputs& outputs = arguments.outputs;
+  if ((app.count("--out") > 0 && outputs.out_file.empty()) || (app.count("--svg") > 0 && outputs.svg_file.empty())) {
+    return command_line.fail(std::string("option '") + (outputs.out_file.empty() && app.count("--out") > 0 ? "--out" : "--svg") +
+                             "' needs a non-empty value");
+  }
+  if (!outputs.out_file.empty() && outputs.out_file == outputs.svg_file) return command_line.fail("'--out' and '--svg' name the same file");
+  if (outputs.svg_file == "-" && (outputs.out_file.empty() || outputs.out_file == "-")) {
+    return command_line.fail("'--svg -' and the map CSV would both go to standard output: give '--out FILE'");
+  }
+  return std::nullopt;
+}
+
+struct ImageDeleter {
+  void operator()(image_u8_t* image) const { image_u8_destroy(image); }
+};
+using Image = std::unique_ptr<image_u8_t, ImageDeleter>;
+
+/// @brief Is the binary PNM (P5, P6) in @p file whole: its header's width, height and maxval
+/// (whitespace and '#' comments between them, a line break after the maxval: libapriltag reads
+/// the header by lines), and the pixels they need? libapriltag's reader asserts on a format it
+/// does not have and does not say why it refuses a file.
+/// @return "" or why not
+std::string checkPnm(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string magic(2, '\0');
+  in.read(&magic[0], 2);
+  long long values[3] = {0, 0, 0};
+  for (long long& value : values) {
+    int c = in.get();
+    while (c == '#' || std::isspace(c)) {
+      if (c == '#') {
+        while (c != '\n' && c != EOF) c = in.get();
+      }
+      c = in.get();
+    }
+    if (!std::isdigit(c)) return "a PNM header without its width, height and maximum value";
+    for (; std::isdigit(c) && value < 1000000; c = in.get()) value = 10 * value + (c - '0');
+    if (!std::isspace(c)) return "a PNM header without its width, height and maximum value";
+    if (&value == &values[2] && c != '\n') {
+      return "a PNM header whose maximum value does not end its line (libapriltag reads the header line by line)";
+    }
+  }
+  if (values[0] <= 0 || values[1] <= 0 || values[0] > 65535 || values[1] > 65535) return "a PNM image of no or absurd size";
+  if (values[2] != 255) return "a PNM image with maximum value " + std::to_string(values[2]) + ": libapriltag reads 8-bit images (255)";
+  const long long needed = values[0] * values[1] * (magic[1] == '6' ? 3 : 1);
+  const std::streamoff start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const long long present = static_cast<long long>(in.tellg() - start);
+  if (present < needed) {
+    return "truncated: " + std::to_string(values[0]) + "x" + std::to_string(values[1]) + " pixels need " + std::to_string(needed) +
+           " bytes, the file has " + std::to_string(present);
+  }
+  return "";
+}
+
+/// The 8-bit grey image in @p file, by libapriltag's loaders (a colour image made grey).
+/// @return the image, or why not (without the file's name)
+std::pair<Image, std::string> loadImage(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return {nullptr, "cannot open file for reading"};
+  unsigned char magic[4] = {0, 0, 0, 0};
+  in.read(reinterpret_cast<char*>(magic), sizeof(magic));
+  if (magic[0] == 'P' && (magic[1] == '5' || magic[1] == '6')) {
+    if (const std::string why = checkPnm(file); !why.empty()) return {nullptr, why};
+    Image image(image_u8_create_from_pnm(file.c_str()));
+    if (!image || image->width <= 0 || image->height <= 0) return {nullptr, "not a PNM image libapriltag reads (8-bit P5 or P6)"};
+    return {std::move(image), ""};
+  }
+  if (magic[0] == 'P' && magic[1] >= '1' && magic[1] <= '4') {
+    return {nullptr, "a plain-text or 1-bit PNM (P" + std::string(1, static_cast<char>(magic[1])) +
+                         "): libapriltag reads binary P5 (grey) and P6 (colour)"};
+  }
+  if (magic[0] == 0xFF && magic[1] == 0xD8) {
+    int error = 0;
+    pjpeg_t* jpeg = pjpeg_create_from_file(file.c_str(), 0, &error);
+    if (jpeg == nullptr || error != 0) {
+      if (jpeg != nullptr) pjpeg_destroy(jpeg);
+      return {nullptr, "cannot decode this JPEG (libapriltag error " + std::to_string(error) + "; baseline JPEG only)"};
+    }
+    Image image(pjpeg_to_u8_baseline(jpeg));
+    pjpeg_destroy(jpeg);
+    if (!image) return {nullptr, "cannot decode this JPEG (baseline JPEG only)"};
+    return {std::move(image), ""};
+  }
+  if (magic[0] == 0x89 && magic[1] == 'P' && magic[2] == 'N' && magic[3] == 'G') {
+    return {nullptr, "a PNG image: comap-tags reads PNM and JPEG (convert it, e.g. with ImageMagick: convert in.png out.pgm)"};
+  }
+  return {nullptr, "not a PNM or JPEG image"};
+}
+
+/// The camera's optical frame in the robot's for @p mount (x, y, z, pitch) turned by @p pan about z.
+Eigen::Isometry3d cameraPose(const Eigen::Vector4d& mount, double pan) {
+  Eigen::Isometry3d T_robot_camera = Eigen::Isometry3d::Identity();
+  T_robot_camera.linear() = Eigen::AngleAxisd(pan, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                            Eigen::AngleAxisd(mount(3), Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                            comap::TagObservationOptions::forwardLookingCamera().linear();
+  T_robot_camera.translation() = Eigen::AngleAxisd(pan, Eigen::Vector3d::UnitZ()) * mount.head<3>();
+  return T_robot_camera;
+}
+
+/// One robot's views of one tag fused: the points by their information, the yaws (of the views
+/// that have one) by theirs, around the first; the views' noises taken as independent.
+comap::Observation<double> fuseViews(const std::vector<comap::Observation<double>>& views) {
+  if (views.size() == 1) return views.front();
+  Eigen::Matrix2d information = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d weighted = Eigen::Vector2d::Zero();
+  double yaw_information = 0.0, yaw_weighted = 0.0, reference = 0.0;
+  bool oriented = false;
+  for (const auto& view : views) {
+    const Eigen::Matrix2d view_information = view.covariance.inverse();
+    information += view_information;
+    weighted += view_information * view.p_robot;
+    if (!view.oriented) continue;
+    if (!oriented) reference = view.yaw;
+    oriented = true;
+    yaw_information += 1.0 / view.yaw_variance;
+    yaw_weighted += comap::wrapAngle(view.yaw - reference) / view.yaw_variance;
+  }
+  const Eigen::Matrix2d covariance = information.inverse();
+  auto fused = comap::Observation<double>::fromPoint(views.front().id, covariance * weighted, 0.5 * (covariance + covariance.transpose()));
+  if (oriented) fused = fused.withYaw(comap::wrapAngle(reference + yaw_weighted / yaw_information), 1.0 / yaw_information);
+  return fused;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  tools::CommandLine command_line("comap-tags", kHelp);
+  Arguments arguments;
+  if (const auto stop = parseArguments(argc, argv, command_line, arguments)) return *stop;
+
+  tools::CameraInfo camera;
+  try {
+    camera = tools::readCameraInfo(arguments.camera_file);
+  } catch (const tools::CameraInfoError& error) {
+    std::fprintf(stderr, "%s\n", error.text.c_str());
+    return tools::kExitBadInput;
+  }
+  if (const comap::Status valid = comap::checkCamera(camera.camera); !valid) {
+    command_line.say(arguments.camera_file + ": " + comap::toString(valid.error()));
+    return tools::kExitBadInput;
+  }
+  const auto known = comap::io::readKnownLandmarksCsvFile<double>(arguments.known_file);
+  if (!known) {
+    std::fprintf(stderr, "%s\n", comap::io::toString(known.error()).c_str());
+    return tools::kExitBadInput;
+  }
+  comap::SharedMap<double> map;
+  if (!tools::addKnownLandmarks(command_line, map, *known, arguments.known_file)) return tools::kExitBadInput;
+
+  // Every image is read and checked before any is used: a bad one stops the run, nothing written.
+  std::vector<Image> images;
+  for (const auto& argument : arguments.images) {
+    auto [image, why] = loadImage(argument.file);
+    if (!image) {
+      std::fprintf(stderr, "%s: %s\n", argument.file.c_str(), why.c_str());
+      return tools::kExitBadInput;
+    }
+    if (image->width != camera.width || image->height != camera.height) {
+      std::fprintf(stderr, "%s: %dx%d pixels, but %s is calibrated for %dx%d\n", argument.file.c_str(), image->width, image->height,
+                   arguments.camera_file.c_str(), camera.width, camera.height);
+      return tools::kExitBadInput;
+    }
+    images.push_back(std::move(image));
+  }
+
+  const comap::AprilTagDetector detector(arguments.family);
+  comap::TagObservationOptions options;
+  options.tag_size = arguments.tag_size;
+  options.pixel_sigma = arguments.pixel_sigma;
+  // Robots in the order first named; per robot, per comap id, its views.
+  std::vector<std::string> robot_names;
+  std::map<std::string, std::map<comap::LandmarkId, std::vector<comap::Observation<double>>>> views;
+  std::map<std::string, std::string> sources;
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    const ImageArgument& argument = arguments.images[k];
+    if (views.find(argument.robot) == views.end()) robot_names.push_back(argument.robot);
+    auto& robot_views = views[argument.robot];
+    std::string& source = sources[argument.robot];
+    source += (source.empty() ? "" : ", ") + argument.file;
+    options.T_robot_camera = cameraPose(arguments.mount, argument.pan);
+    int used = 0;
+    for (const apriltag_detection_t& detection : detector.detect(*images[k])) {
+      const auto measurement = comap::observeAprilTag(detection, camera.camera, options, arguments.id_offset);
+      if (!measurement) {
+        command_line.say("note: " + argument.file + ": tag " + std::to_string(detection.id) + " left out: " +
+                         comap::toString(measurement.error()));
+        continue;
+      }
+      if (measurement->yaw_ambiguous) {
+        command_line.say("note: " + argument.file + ": tag " + std::to_string(detection.id) +
+                         ": its yaw is ambiguous (two poses fit its corners), used as a point");
+      }
+      robot_views[measurement->observation.id].push_back(measurement->observation);
+      ++used;
+    }
+    command_line.say(argument.file + " (" + argument.robot + "): " + std::to_string(used) + " tag(s)");
+  }
+  std::vector<std::string> robot_sources;
+  for (const std::string& name : robot_names) {
+    std::vector<comap::Observation<double>> observations;
+    for (const auto& [id, tag_views] : views[name]) observations.push_back(fuseViews(tag_views));
+    if (const comap::Status added = map.addRobot(name, observations); !added) {
+      command_line.say(sources[name] + ": robot '" + name + "': " + comap::toString(added.error()));
+      return tools::kExitBadInput;
+    }
+    robot_sources.push_back(sources[name]);
+  }
+
+  comap::SharedMapOptions<double> solve_options;
+  solve_options.solver = arguments.solver;
+  map.solve(solve_options);
+  command_line.say(tools::solverLine(map.solverUsed(), arguments.solver));
+  const bool all_localized = tools::reportRobots(command_line, map, robot_sources);
+  arguments.outputs.svg_title = std::string("comap-tags: ") + comap::toString(arguments.family) + ", " +
+                                comap::toString(map.solverUsed()) + " solver";
+  if (const int written = tools::writeMap(command_line, map, arguments.outputs); written != tools::kExitMapComplete) return written;
+  return all_localized ? tools::kExitMapComplete : tools::kExitRobotNotLocalized;
+} catch (const std::exception& error) {  // CLI11, yaml-cpp or the standard library, never comap
+  std::fprintf(stderr, "%s: internal error: %s\n", "comap-tags", error.what());
+  return tools::kExitBadInput;
+}
