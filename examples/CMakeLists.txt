@@ -8,6 +8,7 @@ if(PROJECT_IS_TOP_LEVEL)
   option(COMAP_WITH_APRILTAG "Build comap-tags (libapriltag, yaml-cpp); fails if not found" OFF)
   if(COMAP_WITH_APRILTAG)
     find_package(apriltag CONFIG REQUIRED)
+    include("${CMAKE_CURRENT_SOURCE_DIR}/../cmake/comapImageLibraries.cmake")
   endif()
   option(COMAP_EXTERN_TEMPLATES "Compile comap's heavy templates once, in comap_instances (comap_add_instances)" ON)
   set(COMAP_INSTANCE_LAYERS core map io sim CACHE STRING "The layers whose instances comap_instances compiles")
@@ -38,13 +39,14 @@ add_test(NAME comap_usage_run COMMAND comap-usage)
 add_executable(comap-map comap_map.cpp)
 target_link_libraries(comap-map PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 
-# comap-tags: comap-map from AprilTag images (libapriltag; yaml-cpp reads the camera_info). Its
-# tests run on rendered images, in tests/CMakeLists.txt beside the renderer.
+# comap-tags: comap-map from AprilTag images (libapriltag; yaml-cpp reads the camera_info, libpng
+# and TurboJPEG the images). Its tests run on rendered images, in tests/CMakeLists.txt beside
+# the renderer.
 if(COMAP_WITH_APRILTAG)
   find_package(yaml-cpp CONFIG REQUIRED)
   add_executable(comap-tags comap_tags.cpp)
   target_link_libraries(comap-tags PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11 apriltag::apriltag
-                      apriltag::apriltag-utils yaml-cpp)
+                      apriltag::apriltag-utils yaml-cpp PNG::PNG comap::turbojpeg)
 endif()
 
 # comap_map_test(): a tool run on the fixtures in data/tests, checked (comap_map_test_function.cmake).

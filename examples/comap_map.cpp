@@ -64,8 +64,8 @@ line, '#' comment lines and blank lines ignored, fields may be quoted. Metres an
 
 Output: the study's map CSV, header Type,ID,X,Y,Orientation (with --with-std also
 SigmaX,SigmaY,SigmaOrientation), 3 decimals unless --precision: Robot,NAME,x,y,heading
-for each localized robot, KnownLandmark,id,x,y,- and UnknownLandmark,id,x,y,- (by id,
-fused over the robots that saw it).
+for each localized robot, KnownLandmark,id,x,y,yaw and UnknownLandmark,id,x,y,- (by id,
+fused over the robots that saw it; yaw '-' for a landmark without one).
 The outputs are written all or none: a file through a temporary file beside it, renamed
 into place once every output is ready (a symbolic link stays a link, its target is
 replaced); a FIFO, a device and '-' (standard output) are written through.

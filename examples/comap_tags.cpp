@@ -3,16 +3,15 @@
 // libapriltag, turns each into an oriented observation (adapters/apriltag.hpp), localizes every
 // robot, places and fuses the unknown tags, and writes the map CSV and, on request, its SVG:
 // comap-map's solvers, outputs and exit statuses, from pixels.
+#include "camera_image.hpp"
 #include "camera_info.hpp"
 #include "map_report.hpp"
 
 #include <comap/adapters/apriltag.hpp>
 #include <comap/adapters/apriltag_detector.hpp>
 #include <comap/core/angles.hpp>
+#include <comap/core/fit_test.hpp>
 #include <comap/io/known_landmarks_csv.hpp>
-
-#include <apriltag/common/image_u8.h>
-#include <apriltag/common/pjpeg.h>
 
 #include <Eigen/Geometry>
 
@@ -45,40 +44,48 @@ Options:
   --camera FILE         the camera's intrinsics: a ROS camera_info YAML (image_width,
                         image_height, camera_matrix, distortion_model plumb_bob or none,
                         distortion_coefficients), as camera calibration tools write it
-  --size METRES         the tags' size: the side of the black square whose corners the
-                        detector finds (required; every tag the same size)
+  --size METRES         the tags' size: the side of the square whose corners the detector
+                        finds (tag36h11: the black border's outer edge; see libapriltag for
+                        the other families); required, every tag the same size
   --known FILE          known tags, map frame: CSV id,x,y[,yaw] (yaw [rad]: the direction of
                         the tag's outward normal, e.g. a tag on a wall facing +x has yaw 0;
-                        '-' or left out: a point)
+                        '-' or left out: a point); ids are comap ids (see --id-offset)
   --robot NAME=IMAGE[@PAN]
-                        one image a robot took, PNM (P5 grey, P6 colour) or baseline JPEG;
-                        give --robot again with the same NAME for more images from the same
-                        spot. PAN [rad]: the camera turned by PAN about the robot's z axis
-                        from its mount (a head's yaw, a pan unit), counter-clockwise; 0 if
-                        left out
+                        one raw (unrectified) image a robot took: binary PNM (P5 grey, P6
+                        colour), JPEG or PNG, colour made grey; give --robot again with the
+                        same NAME for more images from the same spot. PAN [rad]: the camera
+                        turned by PAN from its mount,
+                        counter-clockwise, about the z axis through the robot's origin (the
+                        mount's X, Y turn with it; a NAO's head yaw); 0 if left out; a file
+                        name with '@' in it needs '@0'. The same file and pan twice is refused
   --family NAME         tag family (default tag36h11): tag36h11, tag25h9, tag16h5,
                         tagStandard41h12, tagStandard52h13, tagCircle21h7, tagCircle49h12,
                         tagCustom48h12
   --mount X,Y,Z[,PITCH] the camera in the robot frame (x forward, y left, z up) [m], and its
                         pitch [rad, down positive]; default 0,0,0,0: at the robot's origin,
                         looking along its x axis
-  --pixel-sigma PX      each corner coordinate's standard deviation (default 0.14 px)
+  --pixel-sigma PX      each corner coordinate's standard deviation (default 0.14 px, measured
+                        on sharp renders: a real camera's blur and noise need more; measure)
   --id-offset N         the comap id is the tag's id + N (default 0; comap's id 0 means "no
-                        mark", so a tag 0 needs N > 0)
+                        mark", so a tag 0 needs N > 0); --known and the map CSV use comap ids
   --solver NAME, --joint, --out FILE, --svg FILE, --with-std, --precision N
                         as comap-map (see comap-map --help)
   -h, --help            print this help and exit
 Options that take a value also accept --option=VALUE.
 
-Each image must have camera_info's image size. A tag seen in several images of one robot is
-fused (information-weighted, its yaw too). A detection too small, too oblique or of a tag
-with an unknown orientation on the floor is left out with a note; a tag whose yaw the image
-cannot tell (the planar ambiguity of a small or distant tag) is used as a point.
+One camera_info and one mount serve every robot. Each image must have camera_info's size (K
+and D are used; R, P, binning and ROI are not). A tag seen in several images of one robot is
+fused (information-weighted, its yaw too, the images' errors taken as independent); views that
+disagree beyond chi-square's 0.999 quantile are left out with a warning (a wrong pan?), and so
+is an id twice in one image. A detection too small, too oblique or of a tag on the floor is
+left out with a note; a tag whose yaw the image cannot tell (the planar ambiguity of a small
+or distant tag) is used as a point.
 
 Output, messages and exit status as comap-map: the map CSV (Type,ID,X,Y,Orientation; a
 tag's Orientation is its yaw), notes on standard error ("FILE: ..."), exit 0 every robot
-localized, 1 not every robot, 2 bad command line or input (an unreadable image, bad
-intrinsics, an unknown family: "FILE: message"; nothing written), 3 an output not written.
+localized, 1 not every robot, 2 bad command line or input (an unreadable, truncated or damaged
+image, bad intrinsics, an unknown family: "FILE: message"; nothing written), 3 an output not
+written.
 )";
 
 struct ImageArgument {
@@ -217,84 +224,6 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   return std::nullopt;
 }
 
-struct ImageDeleter {
-  void operator()(image_u8_t* image) const { image_u8_destroy(image); }
-};
-using Image = std::unique_ptr<image_u8_t, ImageDeleter>;
-
-/// @brief Is the binary PNM (P5, P6) in @p file whole: its header's width, height and maxval
-/// (whitespace and '#' comments between them, a line break after the maxval: libapriltag reads
-/// the header by lines), and the pixels they need? libapriltag's reader asserts on a format it
-/// does not have and does not say why it refuses a file.
-/// @return "" or why not
-std::string checkPnm(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::string magic(2, '\0');
-  in.read(&magic[0], 2);
-  long long values[3] = {0, 0, 0};
-  for (long long& value : values) {
-    int c = in.get();
-    while (c == '#' || std::isspace(c)) {
-      if (c == '#') {
-        while (c != '\n' && c != EOF) c = in.get();
-      }
-      c = in.get();
-    }
-    if (!std::isdigit(c)) return "a PNM header without its width, height and maximum value";
-    for (; std::isdigit(c) && value < 1000000; c = in.get()) value = 10 * value + (c - '0');
-    if (!std::isspace(c)) return "a PNM header without its width, height and maximum value";
-    if (&value == &values[2] && c != '\n') {
-      return "a PNM header whose maximum value does not end its line (libapriltag reads the header line by line)";
-    }
-  }
-  if (values[0] <= 0 || values[1] <= 0 || values[0] > 65535 || values[1] > 65535) return "a PNM image of no or absurd size";
-  if (values[2] != 255) return "a PNM image with maximum value " + std::to_string(values[2]) + ": libapriltag reads 8-bit images (255)";
-  const long long needed = values[0] * values[1] * (magic[1] == '6' ? 3 : 1);
-  const std::streamoff start = in.tellg();
-  in.seekg(0, std::ios::end);
-  const long long present = static_cast<long long>(in.tellg() - start);
-  if (present < needed) {
-    return "truncated: " + std::to_string(values[0]) + "x" + std::to_string(values[1]) + " pixels need " + std::to_string(needed) +
-           " bytes, the file has " + std::to_string(present);
-  }
-  return "";
-}
-
-/// The 8-bit grey image in @p file, by libapriltag's loaders (a colour image made grey).
-/// @return the image, or why not (without the file's name)
-std::pair<Image, std::string> loadImage(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return {nullptr, "cannot open file for reading"};
-  unsigned char magic[4] = {0, 0, 0, 0};
-  in.read(reinterpret_cast<char*>(magic), sizeof(magic));
-  if (magic[0] == 'P' && (magic[1] == '5' || magic[1] == '6')) {
-    if (const std::string why = checkPnm(file); !why.empty()) return {nullptr, why};
-    Image image(image_u8_create_from_pnm(file.c_str()));
-    if (!image || image->width <= 0 || image->height <= 0) return {nullptr, "not a PNM image libapriltag reads (8-bit P5 or P6)"};
-    return {std::move(image), ""};
-  }
-  if (magic[0] == 'P' && magic[1] >= '1' && magic[1] <= '4') {
-    return {nullptr, "a plain-text or 1-bit PNM (P" + std::string(1, static_cast<char>(magic[1])) +
-                         "): libapriltag reads binary P5 (grey) and P6 (colour)"};
-  }
-  if (magic[0] == 0xFF && magic[1] == 0xD8) {
-    int error = 0;
-    pjpeg_t* jpeg = pjpeg_create_from_file(file.c_str(), 0, &error);
-    if (jpeg == nullptr || error != 0) {
-      if (jpeg != nullptr) pjpeg_destroy(jpeg);
-      return {nullptr, "cannot decode this JPEG (libapriltag error " + std::to_string(error) + "; baseline JPEG only)"};
-    }
-    Image image(pjpeg_to_u8_baseline(jpeg));
-    pjpeg_destroy(jpeg);
-    if (!image) return {nullptr, "cannot decode this JPEG (baseline JPEG only)"};
-    return {std::move(image), ""};
-  }
-  if (magic[0] == 0x89 && magic[1] == 'P' && magic[2] == 'N' && magic[3] == 'G') {
-    return {nullptr, "a PNG image: comap-tags reads PNM and JPEG (convert it, e.g. with ImageMagick: convert in.png out.pgm)"};
-  }
-  return {nullptr, "not a PNM or JPEG image"};
-}
-
 /// The camera's optical frame in the robot's for @p mount (x, y, z, pitch) turned by @p pan about z.
 Eigen::Isometry3d cameraPose(const Eigen::Vector4d& mount, double pan) {
   Eigen::Isometry3d T_robot_camera = Eigen::Isometry3d::Identity();
@@ -305,28 +234,60 @@ Eigen::Isometry3d cameraPose(const Eigen::Vector4d& mount, double pan) {
   return T_robot_camera;
 }
 
-/// One robot's views of one tag fused: the points by their information, the yaws (of the views
-/// that have one) by theirs, around the first; the views' noises taken as independent.
-comap::Observation<double> fuseViews(const std::vector<comap::Observation<double>>& views) {
-  if (views.size() == 1) return views.front();
+/// One view of a tag: what an image gave, and which image.
+struct TagView {
+  comap::Observation<double> observation;
+  std::string file;
+};
+
+/// @brief One robot's views of one tag fused: the points by their information, the yaws (of the
+/// views that have one) by theirs, around the first; the views' noises taken as independent.
+/// @param chi_square set to sum_i r_i^T S_i^-1 r_i of the views about the fused value (points,
+/// and yaws of oriented views), @param dof to its degrees of freedom (0 for one view)
+comap::Observation<double> fuseViews(const std::vector<TagView>& views, double& chi_square, int& dof) {
+  chi_square = 0.0;
+  dof = 0;
+  if (views.size() == 1) return views.front().observation;
   Eigen::Matrix2d information = Eigen::Matrix2d::Zero();
   Eigen::Vector2d weighted = Eigen::Vector2d::Zero();
   double yaw_information = 0.0, yaw_weighted = 0.0, reference = 0.0;
-  bool oriented = false;
+  int oriented = 0;
   for (const auto& view : views) {
-    const Eigen::Matrix2d view_information = view.covariance.inverse();
+    const comap::Observation<double>& o = view.observation;
+    const Eigen::Matrix2d view_information = o.covariance.inverse();
     information += view_information;
-    weighted += view_information * view.p_robot;
-    if (!view.oriented) continue;
-    if (!oriented) reference = view.yaw;
-    oriented = true;
-    yaw_information += 1.0 / view.yaw_variance;
-    yaw_weighted += comap::wrapAngle(view.yaw - reference) / view.yaw_variance;
+    weighted += view_information * o.p_robot;
+    if (!o.oriented) continue;
+    if (oriented++ == 0) reference = o.yaw;
+    yaw_information += 1.0 / o.yaw_variance;
+    yaw_weighted += comap::wrapAngle(o.yaw - reference) / o.yaw_variance;
   }
   const Eigen::Matrix2d covariance = information.inverse();
-  auto fused = comap::Observation<double>::fromPoint(views.front().id, covariance * weighted, 0.5 * (covariance + covariance.transpose()));
-  if (oriented) fused = fused.withYaw(comap::wrapAngle(reference + yaw_weighted / yaw_information), 1.0 / yaw_information);
+  const Eigen::Vector2d p = covariance * weighted;
+  auto fused = comap::Observation<double>::fromPoint(views.front().observation.id, p, 0.5 * (covariance + covariance.transpose()));
+  const double yaw = comap::wrapAngle(reference + yaw_weighted / yaw_information);
+  if (oriented > 0) fused = fused.withYaw(yaw, 1.0 / yaw_information);
+  for (const auto& view : views) {
+    const comap::Observation<double>& o = view.observation;
+    const Eigen::Vector2d r = o.p_robot - p;
+    chi_square += r.dot(o.covariance.ldlt().solve(r));
+    if (o.oriented) chi_square += std::pow(comap::wrapAngle(o.yaw - yaw), 2) / o.yaw_variance;
+  }
+  dof = 2 * (int(views.size()) - 1) + std::max(0, oriented - 1);
   return fused;
+}
+
+/// Why observeAprilTag() refused a detection, in a tag's terms.
+std::string refusal(comap::Error error, int tag_id) {
+  switch (error) {
+    case comap::Error::kTooSmall: return "too small in the image (an edge under 10 px)";
+    case comap::Error::kTooOblique: return "seen too far off its normal (over 70 deg)";
+    case comap::Error::kDegenerateGeometry: return "its corners give no pose, or its normal is near vertical (a tag on the floor has no yaw)";
+    case comap::Error::kNoConvergence: return "its corners do not undistort, or its pose did not converge";
+    case comap::Error::kInvalidId:
+      return "tag " + std::to_string(tag_id) + " would be comap id 0, which means \"no mark\": give --id-offset N > 0";
+    default: return comap::toString(error);
+  }
 }
 
 }  // namespace
@@ -356,19 +317,27 @@ int main(int argc, char** argv) try {
   if (!tools::addKnownLandmarks(command_line, map, *known, arguments.known_file)) return tools::kExitBadInput;
 
   // Every image is read and checked before any is used: a bad one stops the run, nothing written.
-  std::vector<Image> images;
-  for (const auto& argument : arguments.images) {
-    auto [image, why] = loadImage(argument.file);
-    if (!image) {
+  std::vector<tools::GrayImage> images;
+  for (std::size_t k = 0; k < arguments.images.size(); ++k) {
+    const ImageArgument& argument = arguments.images[k];
+    for (std::size_t earlier = 0; earlier < k; ++earlier) {
+      const ImageArgument& other = arguments.images[earlier];
+      if (other.file == argument.file && other.pan == argument.pan) {
+        command_line.say(argument.file + ": given twice with pan " + std::to_string(argument.pan) +
+                         " (one picture is one measurement: its errors would count twice)");
+        return tools::kExitBadInput;
+      }
+    }
+    tools::ImageRead read = tools::readGrayImage(argument.file, camera.width, camera.height);
+    if (!read.error.empty()) {
+      std::string why = read.error;
+      if (const std::size_t at = why.find("the camera is calibrated"); at != std::string::npos) {
+        why.replace(at, std::string("the camera").size(), arguments.camera_file);
+      }
       std::fprintf(stderr, "%s: %s\n", argument.file.c_str(), why.c_str());
       return tools::kExitBadInput;
     }
-    if (image->width != camera.width || image->height != camera.height) {
-      std::fprintf(stderr, "%s: %dx%d pixels, but %s is calibrated for %dx%d\n", argument.file.c_str(), image->width, image->height,
-                   arguments.camera_file.c_str(), camera.width, camera.height);
-      return tools::kExitBadInput;
-    }
-    images.push_back(std::move(image));
+    images.push_back(std::move(read.image));
   }
 
   const comap::AprilTagDetector detector(arguments.family);
@@ -377,7 +346,7 @@ int main(int argc, char** argv) try {
   options.pixel_sigma = arguments.pixel_sigma;
   // Robots in the order first named; per robot, per comap id, its views.
   std::vector<std::string> robot_names;
-  std::map<std::string, std::map<comap::LandmarkId, std::vector<comap::Observation<double>>>> views;
+  std::map<std::string, std::map<comap::LandmarkId, std::vector<TagView>>> views;
   std::map<std::string, std::string> sources;
   for (std::size_t k = 0; k < images.size(); ++k) {
     const ImageArgument& argument = arguments.images[k];
@@ -386,19 +355,30 @@ int main(int argc, char** argv) try {
     std::string& source = sources[argument.robot];
     source += (source.empty() ? "" : ", ") + argument.file;
     options.T_robot_camera = cameraPose(arguments.mount, argument.pan);
+    const std::vector<apriltag_detection_t> detections =
+        detector.detect(images[k].pixels.data(), images[k].width, images[k].height, images[k].width);
+    std::map<int, int> in_image;  // tag id -> detections of it in this image
+    for (const apriltag_detection_t& detection : detections) ++in_image[detection.id];
     int used = 0;
-    for (const apriltag_detection_t& detection : detector.detect(*images[k])) {
+    for (const apriltag_detection_t& detection : detections) {
+      const std::string tag = "tag " + std::to_string(detection.id);
+      int& count = in_image[detection.id];
+      if (count == -1) continue;  // a repeated id, said below once
+      if (count > 1) {
+        command_line.say("note: " + argument.file + ": " + tag + " is in the image " + std::to_string(count) +
+                         " times (two tags with one id, or a misread): left out");
+        count = -1;
+        continue;
+      }
       const auto measurement = comap::observeAprilTag(detection, camera.camera, options, arguments.id_offset);
       if (!measurement) {
-        command_line.say("note: " + argument.file + ": tag " + std::to_string(detection.id) + " left out: " +
-                         comap::toString(measurement.error()));
+        command_line.say("note: " + argument.file + ": " + tag + " left out: " + refusal(measurement.error(), detection.id));
         continue;
       }
       if (measurement->yaw_ambiguous) {
-        command_line.say("note: " + argument.file + ": tag " + std::to_string(detection.id) +
-                         ": its yaw is ambiguous (two poses fit its corners), used as a point");
+        command_line.say("note: " + argument.file + ": " + tag + ": its yaw is ambiguous (two poses fit its corners), used as a point");
       }
-      robot_views[measurement->observation.id].push_back(measurement->observation);
+      robot_views[measurement->observation.id].push_back({measurement->observation, argument.file});
       ++used;
     }
     command_line.say(argument.file + " (" + argument.robot + "): " + std::to_string(used) + " tag(s)");
@@ -406,7 +386,25 @@ int main(int argc, char** argv) try {
   std::vector<std::string> robot_sources;
   for (const std::string& name : robot_names) {
     std::vector<comap::Observation<double>> observations;
-    for (const auto& [id, tag_views] : views[name]) observations.push_back(fuseViews(tag_views));
+    for (const auto& [id, tag_views] : views[name]) {
+      double chi_square = 0.0;
+      int dof = 0;
+      const comap::Observation<double> fused = fuseViews(tag_views, chi_square, dof);
+      // Views that no single tag position explains (a wrong pan, a misread id): none is trusted.
+      if (dof > 0 && chi_square > comap::chiSquareQuantile(dof, 0.999)) {
+        std::string files;
+        for (const auto& view : tag_views) files += (files.empty() ? "" : ", ") + view.file;
+        char statistic[32];
+        std::snprintf(statistic, sizeof(statistic), "%.1f", chi_square);
+        std::string warning = "warning: robot '";
+        warning.append(name).append("': comap id ").append(std::to_string(id)).append(": its views in ").append(files);
+        warning.append(" disagree (chi-square ").append(statistic).append(" for ").append(std::to_string(dof));
+        warning.append(" degrees of freedom; a wrong pan, or two tags with one id?): left out");
+        command_line.say(warning);
+        continue;
+      }
+      observations.push_back(fused);
+    }
     if (const comap::Status added = map.addRobot(name, observations); !added) {
       command_line.say(sources[name] + ": robot '" + name + "': " + comap::toString(added.error()));
       return tools::kExitBadInput;

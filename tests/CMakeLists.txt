@@ -64,16 +64,17 @@ comap_add_suite_tests(comap_tests ${comap_test_sources})
 if(COMAP_WITH_APRILTAG AND COMAP_BUILD_EXAMPLES)
   add_executable(comap-render-tag-room tools/render_tag_room.cpp)
   target_include_directories(comap-render-tag-room PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-  target_link_libraries(comap-render-tag-room PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings apriltag::apriltag apriltag::apriltag-utils)
+  target_link_libraries(comap-render-tag-room PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings apriltag::apriltag apriltag::apriltag-utils
+                        PNG::PNG comap::turbojpeg)
   set(room "${CMAKE_CURRENT_BINARY_DIR}/tag_room")
   add_test(NAME comap_tags_render_room COMMAND comap-render-tag-room "${room}")
   set_tests_properties(comap_tags_render_room PROPERTIES FIXTURES_SETUP tag_room)
   include("${PROJECT_SOURCE_DIR}/examples/comap_map_test_function.cmake")
   set(camera --camera ${room}/camera.yaml --size 0.16 --mount 0,0,0.45)
   set(blue --robot bluenao=${room}/bluenao_0.pgm --robot bluenao=${room}/bluenao_1.pgm@-1.05
-           --robot bluenao=${room}/bluenao_2.pgm@1.57)
-  set(orange --robot orangenao=${room}/orangenao_3.pgm --robot orangenao=${room}/orangenao_4.pgm@1.31
-             --robot orangenao=${room}/orangenao_5.pgm@-1.57)
+           --robot bluenao=${room}/bluenao_2.pgm@1.57 --robot bluenao=${room}/bluenao_3.pgm@-0.50)
+  set(orange --robot orangenao=${room}/orangenao_0.pgm --robot orangenao=${room}/orangenao_1.pgm@1.31
+             --robot orangenao=${room}/orangenao_2.pgm@-1.57)
   set(tags_tests "")
   macro(comap_tags_test name)
     comap_map_test(${name} PROGRAM comap-tags TEST_PREFIX comap_tags_ ${ARGN})
@@ -86,8 +87,28 @@ if(COMAP_WITH_APRILTAG AND COMAP_BUILD_EXAMPLES)
   comap_tags_test(robots_and_tags_within_the_targets EXIT 0 ARGS ${camera} --known ${room}/known_tags.csv ${blue} ${orange}
                   ROBOT_NEAR bluenao:0.750:0.600:1.570:50:30 orangenao:1.800:0.400:1.570:50:30
                   LANDMARK_NEAR 84:1.160:0.840:50 107:0.000:0.500:50 108:1.230:0.400:50 112:1.230:0.650:50 114:2.400:0.300:50)
+  # bluenao_1 sees one known tag (119) and one unknown (84).
   comap_tags_test(one_image_one_known_tag_localizes EXIT 0 ARGS ${camera} --known ${room}/known_tags.csv
-                  --robot orangenao=${room}/orangenao_3.pgm ROBOT_NEAR orangenao:1.800:0.400:1.570:50:30)
+                  --robot bluenao=${room}/bluenao_1.pgm@-1.05 ROBOT_NEAR bluenao:0.750:0.600:1.570:50:30
+                  LANDMARK_NEAR 84:1.160:0.840:50 STDERR_HAS "bluenao_1.pgm (bluenao): 2 tag(s)")
+  # 68 and 119 in bluenao_3 and in bluenao_0 and _1: fused; with bluenao_3's pan wrong by 0.1 rad
+  # its views and the others' disagree, and are left out.
+  comap_tags_test(views_of_one_tag_fused EXIT 0 ARGS ${camera} --known ${room}/known_tags.csv ${blue}
+                  ROBOT_NEAR bluenao:0.750:0.600:1.570:50:30 STDERR_LACKS "disagree")
+  comap_tags_test(views_that_disagree_left_out EXIT 0 ARGS ${camera} --known ${room}/known_tags.csv
+                  --robot bluenao=${room}/bluenao_0.pgm --robot bluenao=${room}/bluenao_3.pgm@-0.40
+                  STDERR_HAS "warning: robot 'bluenao': comap id 68: its views in ${room}/bluenao_0.pgm, ${room}/bluenao_3.pgm disagree")
+  comap_tags_test(same_picture_twice EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv
+                  --robot bluenao=${room}/bluenao_0.pgm --robot bluenao=${room}/bluenao_0.pgm@0
+                  STDERR_HAS "bluenao_0.pgm: given twice with pan 0")
+  foreach(format orangenao_0.jpg orangenao_0.png orangenao_0_colour.ppm)
+    comap_tags_test(reads_${format} EXIT 0 ARGS ${camera} --known ${room}/known_tags.csv --robot orangenao=${room}/formats/${format}
+                    ROBOT_NEAR orangenao:1.800:0.400:1.570:50:30 STDERR_HAS "${format} (orangenao): 2 tag(s)")
+  endforeach()
+  comap_tags_test(truncated_jpeg EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot orangenao=${room}/formats/truncated.jpg
+                  --out map.csv STDERR_HAS "truncated.jpg: a damaged JPEG: " NO_FILES map.csv STDOUT_EMPTY)
+  comap_tags_test(truncated_png EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot orangenao=${room}/formats/truncated.png
+                  --out map.csv STDERR_HAS "truncated.png: a damaged PNG: " NO_FILES map.csv STDOUT_EMPTY)
   comap_tags_test(robot_without_known_tags EXIT 1 ARGS ${camera} --known ${room}/known_tags.csv
                   --robot bluenao=${room}/bluenao_2.pgm@1.57 ${orange}
                   STDERR_HAS "robot 'bluenao' (${room}/bluenao_2.pgm) not localized" STDOUT_HAS "Robot,orangenao,")
@@ -95,22 +116,24 @@ if(COMAP_WITH_APRILTAG AND COMAP_BUILD_EXAMPLES)
                   STDERR_HAS "missing.pgm: cannot open file for reading" NO_FILES map.csv)
   comap_tags_test(truncated_image EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=short.pgm --out map.csv
                   SETUP "write:short.pgm:P5\n640 480\n255\nabc" STDERR_HAS "short.pgm: truncated: 640x480 pixels need 307200 bytes"
-                  NO_FILES map.csv)
+                  NO_FILES map.csv STDOUT_EMPTY)
   comap_tags_test(plain_text_image EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=plain.pgm
                   SETUP "write:plain.pgm:P2 2 2 255 0 0 0 0" STDERR_HAS "plain.pgm: a plain-text or 1-bit PNM (P2)")
   comap_tags_test(image_of_another_size EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=small.pgm
                   SETUP "write:small.pgm:P5\n2 2\n255\nabcd" STDERR_HAS "small.pgm: 2x2 pixels, but ${room}/camera.yaml is calibrated for 640x480")
   comap_tags_test(header_on_one_line EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=one_line.pgm
-                  SETUP "write:one_line.pgm:P5 2 2 255 abcd" STDERR_HAS "one_line.pgm: a PNM header whose maximum value does not end its line")
+                  SETUP "write:one_line.pgm:P5 2 2 255 abcd" STDERR_HAS "one_line.pgm: a PNM header with more on its last line than the maximum value")
+  comap_tags_test(header_with_a_tab EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=tab.pgm
+                  SETUP "write:tab.pgm:P5\n640\t480\n255\nabcd" STDERR_HAS "tab.pgm: a PNM header libapriltag cannot read")
   comap_tags_test(not_an_image EXIT 2 ARGS ${camera} --known ${room}/known_tags.csv --robot bluenao=known.csv
-                  STDERR_HAS "known.csv: not a PNM or JPEG image")
+                  STDERR_HAS "known.csv: not a PNM, JPEG or PNG image")
   set(room_images --known ${room}/known_tags.csv ${blue} --size 0.16 --out map.csv)
   comap_tags_test(skewed_camera EXIT 2 ARGS --camera camera_skewed.yaml ${room_images}
                   STDERR_HAS "camera_skewed.yaml:5:3: camera_matrix: expected [fx, 0, cx, 0, fy, cy, 0, 0, 1] (no skew)" NO_FILES map.csv)
   comap_tags_test(fisheye_camera EXIT 2 ARGS --camera camera_fisheye.yaml ${room_images}
                   STDERR_HAS "camera_fisheye.yaml:8:19: distortion_model 'equidistant' is not supported" NO_FILES map.csv)
   comap_tags_test(broken_camera_yaml EXIT 2 ARGS --camera camera_broken.yaml ${room_images}
-                  STDERR_HAS "camera_broken.yaml:" NO_FILES map.csv)
+                  STDERR_HAS "camera_broken.yaml:6:17: end of sequence flow not found" NO_FILES map.csv)
   comap_tags_test(camera_without_matrix EXIT 2 ARGS --camera camera_no_k.yaml ${room_images}
                   STDERR_HAS "camera_no_k.yaml:1:1: missing 'camera_matrix'" NO_FILES map.csv)
   comap_tags_test(missing_camera EXIT 2 ARGS --camera nowhere.yaml ${room_images} STDERR_HAS "nowhere.yaml: cannot open file for reading")

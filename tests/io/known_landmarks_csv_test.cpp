@@ -67,6 +67,12 @@ TEST_CASE_TEMPLATE("a yaw column makes oriented landmarks; '-' or an empty field
   CHECK(test::messageOf(wrapped) == "known.csv:2:14: yaw 4 is outside [-pi, pi]: comap takes yaws in (-pi, pi] (4 rad wraps to "
                                     "-2.28319 rad); given in degrees? comap takes radians (4 deg = 0.0698132 rad)");
   CHECK(test::errorOf(parseKnown<Scalar>("id,x,y,yaw\n68,1.11,2.40,nan\n")) == comap::Error::kNonFiniteInput);
+  // pi rounded to 3 or 4 decimals, as comap's map CSV and most tables write it, is pi.
+  const auto rounded = parseKnown<Scalar>("id,x,y,yaw\n1,0,0,3.142\n2,0,1,-3.1416\n");
+  REQUIRE_MESSAGE(rounded, test::messageOf(rounded));
+  CHECK(rounded->all()[0].yaw == comap::pi<Scalar>);
+  CHECK(rounded->all()[1].yaw == comap::pi<Scalar>);
+  CHECK(test::errorOf(parseKnown<Scalar>("id,x,y,yaw\n1,0,0,3.143\n")) == comap::Error::kBearingOutOfRange);
   CHECK(test::errorOf(parseKnown<Scalar>("id,x,y,yaw\n68,1.11,2.40,east\n")) == comap::Error::kMalformedInput);
 }
 

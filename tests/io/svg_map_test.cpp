@@ -177,6 +177,42 @@ TEST_CASE_TEMPLATE("mapSvgString draws one circle per known landmark where the m
   CHECK(known[4].number("cy") == doctest::Approx(144.0));
 }
 
+TEST_CASE_TEMPLATE("an oriented landmark's yaw is a tick off its symbol, pointing along the yaw", Scalar, float, double) {
+  // Known 1 at (0, 0) facing +y, known 2 at (2, 0) without a yaw; the robot at (1, -1) facing +y
+  // sees both and the unknown tag 9 at (1, 1), which faces it (yaw -pi/2 in the map, pi in its frame).
+  comap::SharedMap<Scalar> map;
+  REQUIRE(map.addOrientedKnownLandmark(1, comap::Vector2<Scalar>(0, 0), comap::pi<Scalar> / 2));
+  REQUIRE(map.addKnownLandmark(2, comap::Vector2<Scalar>(2, 0)));
+  using Obs = comap::Observation<Scalar>;
+  REQUIRE(map.addRobot("tagbot", {Obs::fromPoint(1, comap::Vector2<Scalar>(1, 1), Scalar(0.01)).withYaw(Scalar(0), Scalar(1e-4)),
+                                  Obs::fromPoint(2, comap::Vector2<Scalar>(1, -1), Scalar(0.01)),
+                                  Obs::fromPoint(9, comap::Vector2<Scalar>(2, 0), Scalar(0.01)).withYaw(comap::pi<Scalar>, Scalar(1e-4))}));
+  map.solve();
+  REQUIRE(map.unknownLandmarks().size() == 1);
+  REQUIRE(map.unknownLandmarks().front().oriented);
+  const auto svg = io::mapSvgString(map, io::MapSvgScene<Scalar>{}, fixedOptions());
+  REQUIRE(svg);
+  const auto elements = test::svgElements(*svg);
+  const auto ticks = test::ofClass(elements, "landmark-yaw");
+  REQUIRE(ticks.size() == 2);  // landmark 2 has none
+  const auto known = test::ofClass(elements, "known-landmark");
+  REQUIRE(known.size() == 2);
+  // Known 1 faces +y: its tick goes straight up from the disc's edge, kYawTick px long.
+  CHECK(ticks[0].number("x1") == doctest::Approx(known[0].number("cx")));
+  CHECK(ticks[0].number("x2") == doctest::Approx(known[0].number("cx")));
+  CHECK(ticks[0].number("y1") == doctest::Approx(known[0].number("cy") - io::detail::kKnownRadius));
+  CHECK(ticks[0].number("y2") == doctest::Approx(known[0].number("cy") - io::detail::kKnownRadius - io::detail::kYawTick));
+  // The unknown tag faces -y: down in the picture.
+  CHECK(ticks[1].number("y2") - ticks[1].number("y1") == doctest::Approx(io::detail::kYawTick).epsilon(1e-3));
+  CHECK(std::abs(ticks[1].number("x2") - ticks[1].number("x1")) <= 0.05);
+  CHECK(svg->find("facing (a tag") != std::string::npos);
+  // Without oriented landmarks, neither ticks nor their legend.
+  const auto plain = io::mapSvgString(pictureMap<Scalar>(), io::MapSvgScene<Scalar>{}, fixedOptions());
+  REQUIRE(plain);
+  CHECK(test::ofClass(test::svgElements(*plain), "landmark-yaw").empty());
+  CHECK(plain->find("facing (a tag") == std::string::npos);
+}
+
 TEST_CASE_TEMPLATE("mapSvgString draws a 95 percent ellipse per covariance with hand-worked axes", Scalar, float, double) {
   const auto svg = io::mapSvgString(pictureMap<Scalar>(), io::MapSvgScene<Scalar>{}, fixedOptions());
   REQUIRE(svg);

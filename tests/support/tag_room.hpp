@@ -45,7 +45,8 @@ struct TagRoom {
 
 /// The study's experiment 1 with tags: 68 on the top wall and the free-standing 119 and 85 known
 /// (with their yaws), 84, 107, 108, 112 and 114 on the walls unknown; bluenao at (0.75, 0.60)
-/// and orangenao at (1.80, 0.40), both facing +y, each taking 3 pictures.
+/// and orangenao at (1.80, 0.40), both facing +y; bluenao takes 4 pictures (its last sees 68 and
+/// 119 again, which it saw in the first two), orangenao 3.
 inline TagRoom studyTagRoom() {
   const double pi = 3.14159265358979323846;
   TagRoom room;
@@ -54,7 +55,7 @@ inline TagRoom studyTagRoom() {
                {84, {1.16, 0.84}, pi, false},      {107, {0.00, 0.50}, 0.0, false},    {108, {1.23, 0.40}, 0.0, false},
                {112, {1.23, 0.65}, 0.0, false},    {114, {2.40, 0.30}, pi, false}};
   room.robots = {{"bluenao", Pose2<double>{0.75, 0.60, 1.57}}, {"orangenao", Pose2<double>{1.80, 0.40, 1.57}}};
-  room.views = {{"bluenao", 0.0}, {"bluenao", -1.05}, {"bluenao", 1.57},
+  room.views = {{"bluenao", 0.0},   {"bluenao", -1.05},  {"bluenao", 1.57}, {"bluenao", -0.5},
                 {"orangenao", 0.0}, {"orangenao", 1.31}, {"orangenao", -1.57}};
   return room;
 }

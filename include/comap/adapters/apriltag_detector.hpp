@@ -17,7 +17,9 @@
 #include <apriltag/tagStandard41h12.h>
 #include <apriltag/tagStandard52h13.h>
 
+#include <algorithm>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -109,19 +111,26 @@ class AprilTagDetector {
 
   /// @brief Every detection in the 8-bit grey image @p pixels (@p width x @p height, rows
   /// @p stride bytes apart), copied out of libapriltag's records (which are freed); their `H` is
-  /// null, their `family` this detector's; none for an empty image or a stride < width.
-  /// @pre pixels holds stride * height bytes
+  /// null, their `family` this detector's; none for an empty image or a stride < width. The image
+  /// is copied first (libapriltag blurs its input in place when quad_sigma > 0). Not thread-safe:
+  /// the detector keeps state between calls. @pre pixels holds stride * height bytes
   std::vector<apriltag_detection_t> detect(const std::uint8_t* pixels, int width, int height, int stride) const {
     if (pixels == nullptr || width <= 0 || height <= 0 || stride < width) return {};
-    image_u8_t view{width, height, stride, const_cast<std::uint8_t*>(pixels)};  // libapriltag only reads it
+    std::vector<std::uint8_t> copy(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+    for (int v = 0; v < height; ++v) {
+      std::copy_n(pixels + static_cast<std::size_t>(v) * static_cast<std::size_t>(stride), static_cast<std::size_t>(width),
+                  copy.begin() + static_cast<std::ptrdiff_t>(v) * width);
+    }
+    image_u8_t view{width, height, width, copy.data()};
     zarray_t* found = apriltag_detector_detect(detector_, &view);
     std::vector<apriltag_detection_t> detections;
+    detections.reserve(static_cast<std::size_t>(zarray_size(found)));  // push_back below cannot throw
     for (int k = 0; k < zarray_size(found); ++k) {
       apriltag_detection_t* detection = nullptr;
       zarray_get(found, k, &detection);
-      apriltag_detection_t copy = *detection;
-      copy.H = nullptr;  // freed below with the rest
-      detections.push_back(copy);
+      apriltag_detection_t record = *detection;
+      record.H = nullptr;  // freed below with the rest
+      detections.push_back(record);
     }
     apriltag_detections_destroy(found);
     return detections;

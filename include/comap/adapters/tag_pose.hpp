@@ -158,7 +158,7 @@ inline bool poseFromHomography(const std::array<Eigen::Vector3d, 4>& corners, co
     b(2 * k + 1) = v;
   }
   const Eigen::FullPivLU<Eigen::Matrix<double, 8, 8>> lu(a);
-  if (!lu.isInvertible()) return false;  // 3 of the image points on a line
+  if (!lu.isInvertible()) return false;  // no homography with h33 != 0: a square seen edge-on
   const Eigen::Matrix<double, 8, 1> h = lu.solve(b);
   Eigen::Matrix3d homography;
   homography << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1.0;
@@ -166,6 +166,7 @@ inline bool poseFromHomography(const std::array<Eigen::Vector3d, 4>& corners, co
   if (!std::isfinite(scale)) return false;
   homography *= scale;
   const Eigen::Vector3d c1 = homography.col(0).normalized(), c2 = homography.col(1).normalized();
+  if (!((c1 + c2).norm() > 1e-6) || !((c1 - c2).norm() > 1e-6)) return false;  // r1, r2 parallel: no plane
   const Eigen::Vector3d sum = (c1 + c2).normalized(), difference = (c1 - c2).normalized();
   r.col(0) = (sum + difference) / std::sqrt(2.0);
   r.col(1) = (sum - difference) / std::sqrt(2.0);

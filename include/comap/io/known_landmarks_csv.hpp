@@ -9,6 +9,7 @@
 #include <comap/io/csv.hpp>
 #include <comap/io/csv_columns.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -56,8 +57,8 @@ inline std::string angleOutOfRangeMessage(const std::string& what, const std::st
 /// @brief Parse known landmarks: a header naming the columns `id`, `x`, `y` (any order, any ASCII
 /// case, all three required) and optionally `yaw`, no others; then one landmark per line: id an
 /// integer > 0, x and y its map position [m], yaw (if the column is there, `-` or empty for none)
-/// the landmark's orientation in the map [rad, in [-pi, pi]; a tag on a wall: its normal's
-/// direction], which makes it an oriented landmark, parsed strictly (csv.hpp: `#` comment lines and blank lines skipped,
+/// the landmark's orientation in the map [rad, in [-pi, pi], up to 1e-3 beyond as pi rounded;
+/// a tag on a wall: its normal's direction], which makes it an oriented landmark, parsed strictly (csv.hpp: `#` comment lines and blank lines skipped,
 /// fields trimmed, quotes allowed). Landmarks keep the file's order; they are surveyed (zero
 /// covariance). A file without landmarks is an error: nothing could be localized from it.
 /// @param name the file name in errors
@@ -98,11 +99,12 @@ Result<KnownLandmarks<Scalar>, ParseError> readKnownLandmarksCsv(std::istream& i
       const std::size_t field = (*columns)["yaw"];
       const auto yaw = parseNumberField<Scalar>(row, field, "yaw");
       if (!yaw) return yaw.error();
-      if (!(std::abs(*yaw) <= pi<Scalar>)) {
+      // pi written to 3 or 4 decimals (3.142, 3.1416) is pi; degrees are far beyond
+      if (!(std::abs(double(*yaw)) <= pi<double> + 1e-3)) {
         return fieldError(row, field, Error::kBearingOutOfRange, detail::angleOutOfRangeMessage("yaw", row[field], double(*yaw)));
       }
       landmark.oriented = true;
-      landmark.yaw = *yaw;
+      landmark.yaw = wrapAngle(std::clamp(*yaw, -pi<Scalar>, pi<Scalar>));
     }
     if (const auto earlier = first_line.find(*id); earlier != first_line.end()) {
       return fieldError(row, (*columns)["id"], Error::kDuplicateId,

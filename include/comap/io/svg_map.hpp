@@ -103,6 +103,7 @@ RobotGroups robotGroups(const SharedMap<Scalar>& map, const std::vector<std::str
 /// @brief Draw @p map (solved; an unsolved map shows its known landmarks only) with @p scene as SVG.
 /// Map frame x right, y up; the picture's y axis points down. Known landmarks: black circles;
 /// unknown estimates: purple diamonds (red when two robots' placements failed the fusion gate);
+/// an oriented landmark's yaw: a tick off its symbol, pointing along the yaw;
 /// true positions: grey squares, dashed line to the estimate; robots: filled discs with a heading
 /// arrow, one colour per robot or per scene.robot_groups group, true poses dashed grey and joined
 /// to their estimate; ellipses hold options.ellipse_probability (5.991 = chi-square 2 dof at 95 %)
@@ -226,6 +227,14 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
     if (!map.knownLandmarks().empty()) {
       legend.add("known landmark", [](SvgDocument& svg, double u, double v) { detail::knownSymbol(svg, u, v, "legend-symbol"); });
     }
+    bool any_oriented = false;
+    for (const auto& landmark : map.knownLandmarks().all()) any_oriented = any_oriented || landmark.oriented;
+    for (const auto& landmark : map.unknownLandmarks()) any_oriented = any_oriented || landmark.oriented;
+    if (any_oriented) {
+      legend.add("facing (a tag's yaw)", [](SvgDocument& svg, double u, double v) {
+        detail::yawTick(svg, u - detail::kYawTick / 2 - 2.0, v, 0.0, 2.0, detail::kKnownColour, "legend-symbol");
+      });
+    }
     if (!map.unknownLandmarks().empty()) {
       legend.add("unknown, estimated", [](SvgDocument& svg, double u, double v) {
         detail::unknownSymbol(svg, u, v, false, "legend-symbol");
@@ -347,12 +356,19 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
     std::string colour;
   };
   std::vector<Label> pending;
+  // An oriented landmark's yaw as a tick off its symbol, kept clear of the labels.
+  const auto addYaw = [&](double u, double v, double yaw, double from, const char* colour) {
+    detail::yawTick(svg, u, v, yaw, from, colour);
+    const double reach = from + detail::kYawTick;
+    labels.addObstacleLine(u, v, u + reach * std::cos(yaw), v - reach * std::sin(yaw));
+  };
   svg.beginGroup("known-landmarks");
   for (const auto& landmark : map.knownLandmarks().all()) {
     const double u = frame.u(double(landmark.p_map.x())), v = frame.v(double(landmark.p_map.y()));
     detail::knownSymbol(svg, u, v);
     const double r = detail::kKnownRadius;
     labels.addObstacle({u - r, v - r, u + r, v + r});
+    if (landmark.oriented) addYaw(u, v, double(landmark.yaw), r, detail::kKnownColour);
     pending.push_back({u, v, r, std::to_string(landmark.id), detail::kKnownColour});
   }
   svg.endGroup();
@@ -362,6 +378,7 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
     detail::unknownSymbol(svg, u, v, landmark.conflict, landmark.conflict ? "unknown-landmark conflict" : "unknown-landmark");
     const double h = detail::kUnknownHalf;
     labels.addObstacle({u - h, v - h, u + h, v + h});
+    if (landmark.oriented) addYaw(u, v, double(landmark.yaw), h, landmark.conflict ? detail::kConflictColour : detail::kUnknownColour);
     pending.push_back({u, v, h, detail::landmarkLabel(landmark.id, landmark.conflict),
                        landmark.conflict ? detail::kConflictColour : detail::kUnknownColour});
   }

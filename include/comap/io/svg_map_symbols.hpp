@@ -52,6 +52,7 @@ inline constexpr double kTruthHalf = 5.0;
 inline constexpr double kRobotRadius = 9.0;
 inline constexpr double kArrowLength = 34.0;
 inline constexpr double kLabelSize = 12.0;
+inline constexpr double kYawTick = 14.0;
 inline const char* const kKnownColour = "#1b1b1b";
 inline const char* const kUnknownColour = "#7b3fa0";
 inline const char* const kConflictColour = "#d62728";
@@ -66,6 +67,17 @@ inline const char* robotColour(std::size_t index) {
 }
 
 // Symbols: the map's elements carry a class naming what they are; legend samples "legend-symbol".
+
+/// An oriented landmark's yaw [rad, map frame]: a tick kYawTick px long from @p from px off the
+/// symbol's centre (u, v), along the yaw (the picture's v axis points down).
+inline void yawTick(SvgDocument& svg, double u, double v, double yaw, double from, const std::string& colour,
+                    const std::string& css_class = "landmark-yaw") {
+  SvgStyle style;
+  style.stroke = colour;
+  style.stroke_width = 2.5;
+  const double du = std::cos(yaw), dv = -std::sin(yaw);
+  svg.line(u + from * du, v + from * dv, u + (from + kYawTick) * du, v + (from + kYawTick) * dv, style, css_class);
+}
 
 /// A known landmark: a black disc of radius kKnownRadius [px], white-edged.
 inline void knownSymbol(SvgDocument& svg, double u, double v, const std::string& css_class = "known-landmark") {
