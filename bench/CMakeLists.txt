@@ -39,3 +39,11 @@ comap_benchmark_test(comap_fixed_lag_bench)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(pose_solver_bench.cpp PROPERTIES COMPILE_OPTIONS "-Wno-array-bounds;-Wno-stringop-overread")
 endif()
+# Never run by a Debug build's tests: the benchmarks' own files are compiled there without the
+# sanitizers' instrumentation, only to keep them building (heap_counter.cpp keeps it, and under
+# ASan leaves malloc to the sanitizer).
+if(NOT comap_run_benchmarks)
+  foreach(source IN LISTS comap_bench_sources ITEMS joint_solver_bench.cpp trajectory_solver_bench.cpp fixed_lag_smoother_bench.cpp)
+    set_property(SOURCE ${source} APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=all)
+  endforeach()
+endif()

@@ -5,7 +5,9 @@
 
 #include <atomic>
 
-#if defined(__GLIBC__)
+// Not under AddressSanitizer, which replaces malloc itself (interposed twice, a sanitized Debug
+// build crashed at start): there the figures stay 0, as heapCounted() says.
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
 #include <unistd.h>
 
 #include <cerrno>

@@ -133,17 +133,9 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
     if (taken) return command_line.fail("robot name '" + robot.name + "' given twice");
     arguments.robots.push_back(robot);
   }
-  if (!solver.empty()) {
-    const auto named = tools::poseSolverNamed(solver);
-    if (!named) return command_line.fail("unknown solver '" + solver + "' (expected auto, joint, ml, closed, pairwise or robust)");
-    arguments.solver = *named;
-  }
-  if (joint) arguments.solver = comap::PoseSolver::kJoint;
-  if (app.count("--precision") > 0) {
-    if (precision.size() != 1 || precision[0] < '0' || precision[0] > '9') {
-      return command_line.fail("'--precision " + precision + "': expected a digit from 0 to 9");
-    }
-    arguments.precision = precision[0] - '0';
+  if (const auto stop = tools::parseSolverAndPrecision(command_line, solver, joint, app.count("--precision") > 0 ? &precision : nullptr,
+                                                         arguments.solver, arguments.precision)) {
+    return stop;
   }
   if (arguments.known_file.empty()) return command_line.fail("missing '--known FILE'");
   if (arguments.robots.empty()) return command_line.fail("missing '--robot NAME=FILE'");

@@ -200,17 +200,9 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
     arguments.images.push_back(image);
   }
   if (arguments.images.empty()) return command_line.fail("missing '--robot NAME=IMAGE'");
-  if (!solver.empty()) {
-    const auto named = tools::poseSolverNamed(solver);
-    if (!named) return command_line.fail("unknown solver '" + solver + "' (expected auto, joint, ml, closed, pairwise or robust)");
-    arguments.solver = *named;
-  }
-  if (joint) arguments.solver = comap::PoseSolver::kJoint;
-  if (app.count("--precision") > 0) {
-    if (precision.size() != 1 || precision[0] < '0' || precision[0] > '9') {
-      return command_line.fail("'--precision " + precision + "': expected a digit from 0 to 9");
-    }
-    arguments.outputs.csv.precision = precision[0] - '0';
+  if (const auto stop = tools::parseSolverAndPrecision(command_line, solver, joint, app.count("--precision") > 0 ? &precision : nullptr,
+                                                         arguments.solver, arguments.outputs.csv.precision)) {
+    return stop;
   }
   const tools::MapOutputs& outputs = arguments.outputs;
   if ((app.count("--out") > 0 && outputs.out_file.empty()) || (app.count("--svg") > 0 && outputs.svg_file.empty())) {

@@ -50,6 +50,25 @@ inline std::optional<comap::PoseSolver> poseSolverNamed(const std::string& name)
   return std::nullopt;
 }
 
+/// @brief The --solver, --joint and --precision values the mapping tools share, checked.
+/// @return the exit status of a bad value (reported), or nothing when they are good
+inline std::optional<int> parseSolverAndPrecision(const CommandLine& tool, const std::string& solver, bool joint,
+                                                  const std::string* precision, comap::PoseSolver& solver_out, int& precision_out) {
+  if (!solver.empty()) {
+    const auto named = poseSolverNamed(solver);
+    if (!named) return tool.fail("unknown solver '" + solver + "' (expected auto, joint, ml, closed, pairwise or robust)");
+    solver_out = *named;
+  }
+  if (joint) solver_out = comap::PoseSolver::kJoint;
+  if (precision != nullptr) {
+    if (precision->size() != 1 || (*precision)[0] < '0' || (*precision)[0] > '9') {
+      return tool.fail("'--precision " + *precision + "': expected a digit from 0 to 9");
+    }
+    precision_out = (*precision)[0] - '0';
+  }
+  return std::nullopt;
+}
+
 /// The line "solver: ml (maximum likelihood[, chosen by auto])".
 inline std::string solverLine(comap::PoseSolver used, comap::PoseSolver asked) {
   const char* words = "auto";
