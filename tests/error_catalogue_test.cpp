@@ -16,6 +16,7 @@
 #include <comap/io/svg_heat_map.hpp>
 #include <comap/map/fixed_lag_smoother.hpp>
 #include <comap/map/map_solver.hpp>
+#include <comap/map/route_planner.hpp>
 
 #include "support/error_checks.hpp"
 #include "support/map_fixtures.hpp"
@@ -212,6 +213,11 @@ template <typename Scalar> std::map<comap::Error, std::function<test::ErrorOf()>
     comap::TagObservationOptions options;
     options.tag_size = 0.16;
     return test::errorOf(comap::observeTagCorners(1, tagCorners(9.0, 0.0), {500.0, 500.0, 320.0, 240.0, {}}, options));
+  };
+  t[Error::kNoRoute] = [] {  // a goal 0.1 m from a wall, inside a NAO's 0.26 m clearance
+    const std::vector<comap::Segment2<Scalar>> walls = {{{Scalar(0), Scalar(0)}, {Scalar(0), Scalar(2)}}};
+    return test::errorOf(comap::planRoute(walls, comap::Polygon2<Scalar>{}, comap::Pose2<Scalar>{Scalar(1), Scalar(1), Scalar(0)},
+                                          comap::pointGoal<Scalar>({Scalar(0.1), Scalar(1)})));
   };
   return t;
 }

@@ -28,6 +28,7 @@
 #include <comap/core/projection.hpp>
 #include <comap/core/range_bearing_noise.hpp>
 #include <comap/core/result.hpp>
+#include <comap/core/robot_moves.hpp>
 #include <comap/core/robust_pose_solver.hpp>
 #include <comap/core/study_pose_solver.hpp>
 #include <comap/core/sweeps.hpp>
@@ -41,6 +42,7 @@
 #include <comap/map/landmark_fusion.hpp>
 #include <comap/map/map_solver.hpp>
 #include <comap/map/relative_position.hpp>
+#include <comap/map/route_planner.hpp>
 #include <comap/map/scenario.hpp>
 #include <comap/map/shared_map.hpp>
 #include <comap/map/sparse_inverse.hpp>

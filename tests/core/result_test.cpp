@@ -30,6 +30,7 @@ constexpr comap::Error kAllErrors[] = {
     comap::Error::kBearingOutOfRange,
     comap::Error::kTimeOrder,
     comap::Error::kTooOld,            comap::Error::kTooOblique,          comap::Error::kTooSmall,
+    comap::Error::kNoRoute,
 };
 
 /// An error type other than comap::Error, as a parser's.

@@ -41,6 +41,7 @@ enum class Error {
   kTooOld,                ///< a measurement older than an online estimator's window (its lag): already marginalized
   kTooOblique,            ///< a planar mark seen too far off its normal for its pose to be trusted
   kTooSmall,              ///< a mark too small in the image (an edge under the minimum pixels) to be trusted
+  kNoRoute,               ///< no collision-free route: the start or goal within the clearance of a wall, or walled off
 };
 
 /// @return a short English description of @p error, naming the problem.
@@ -73,6 +74,7 @@ constexpr const char* toString(Error error) noexcept {
     case Error::kTooOld: return "measurement older than the estimator's lag: its time was already marginalized";
     case Error::kTooOblique: return "mark seen too obliquely to trust its pose";
     case Error::kTooSmall: return "mark too small in the image to trust";
+    case Error::kNoRoute: return "no route keeps the clearance from the walls to the goal";
   }
   return "unknown error";
 }
