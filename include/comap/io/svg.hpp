@@ -243,6 +243,14 @@ class SvgDocument {
     throughPoints("polyline", points, style, css_class);
   }
 
+  /// A path of SVG path data @p d (e.g. "M 10 20 A 5 5 0 0 1 20 20": an elliptical arc).
+  void path(const std::string& d, const SvgStyle& style, const std::string& css_class = "") {
+    open("path", css_class);
+    body_ += " d=\"" + xmlEscape(d) + '"';
+    paint(style);
+    body_ += "/>\n";
+  }
+
   /// Text whose baseline starts (or is centred, or ends, by style.anchor) at (x, y).
   void text(double x, double y, const std::string& content, const SvgTextStyle& style,
             const std::string& css_class = "") {
