@@ -1,12 +1,13 @@
 /// @file
 /// ValueTraits for the NAOqi SDK's value types: AL::ALValue (NAOqi <= 2.1 C++ SDK) and
 /// qi::AnyValue / qi::AnyReference (libqi, NAOqi >= 2.5), each defined when its header is found.
-/// Without an SDK this header only brings in naoqi_convert.hpp and naoqi_scanner.hpp.
+/// Without an SDK this header only brings in naoqi_convert.hpp, naoqi_scanner.hpp and naoqi_walk.hpp.
 /// Nothing else in comap includes it.
 #pragma once
 
 #include <comap/adapters/naoqi_convert.hpp>
 #include <comap/adapters/naoqi_scanner.hpp>
+#include <comap/adapters/naoqi_walk.hpp>
 
 #include <cstddef>
 #include <string>
