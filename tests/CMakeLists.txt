@@ -37,6 +37,11 @@ if(COMAP_TEST_HEADER_UNITS)
 endif()
 
 add_executable(comap_tests main.cpp ${comap_test_sources})
+# The route tests' grid oracle (Theta* on a 2 cm grid in 24 rooms) takes 100 times as long under
+# the sanitizers as without: compiled optimized and uninstrumented, in a unit of its own.
+target_sources(comap_tests PRIVATE support/route_grid_oracle.cpp)
+set_source_files_properties(support/route_grid_oracle.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON SKIP_PRECOMPILE_HEADERS ON
+                            COMPILE_OPTIONS "-O2;-fno-sanitize=all")
 target_precompile_headers(comap_tests PRIVATE <doctest/doctest.h> <Eigen/Core> <Eigen/Geometry> <algorithm> <cmath>
                           <limits> <random> <string> <vector>)
 # main.cpp compiles doctest's implementation, which the precompiled doctest header has left out.

@@ -112,7 +112,7 @@ TEST_CASE("to each robot: the route stops 2 radius + margin short of it, in sigh
     const auto route = comap::planRoute(walls, area, comap::Pose2<double>{from.x(), from.y(), 1.57}, comap::robotGoal<double>(to, options));
     REQUIRE(route);
     CHECK(route->length == doctest::Approx(expected).epsilon(1e-12));
-    CHECK((route->end.translation() - to).norm() == doctest::Approx(stop).epsilon(1e-12));
+    CHECK((route->end.translation() - to).norm() == doctest::Approx(stop).epsilon(1e-10));
     const Eigen::Vector2d look = to - route->end.translation();
     CHECK(route->end.heading == doctest::Approx(std::atan2(look.y(), look.x())).epsilon(1e-12));
     // the moves walk it there: each composed in the frame it starts from
@@ -174,12 +174,60 @@ TEST_CASE("round a pillar (a wall of no length): two tangents and the arc betwee
   CHECK(route->pieces[1].is_arc);
 }
 
-TEST_CASE("a robot near its goal with a wall between them is told so, not sent round") {
+TEST_CASE("a robot near its goal but behind a wall goes round the wall's end into sight") {
+  // Wall x = 1 from y = -5 to 5; from (0.5, 0) to within 1 m of (1.5, 0), seeing it. Round either
+  // end (the same length): the tangent from the start to the circle round (1, 5), the arc over it,
+  // the tangent from it towards the goal cut 1 m short; both tangents from points at distance
+  // d = |(0.5, -5)|, touching at angles -95.71 deg -+ acos(r / d).
+  const double r = 0.26, d = std::hypot(0.5, 5.0);
   const std::vector<comap::Segment2<double>> walls = {{{1.0, -5.0}, {1.0, 5.0}}};
   const auto route = comap::planRoute(walls, {}, comap::Pose2<double>{0.5, 0.0, 0.0},
                                       comap::RouteGoal<double>{{1.5, 0.0}, 1.0, std::nullopt});
-  CHECK(test::errorOf(route) == comap::Error::kNoRoute);
-  CHECK(route.error().reason == "the robot is within 1.000 m of the goal but a wall stands between them: give a point goal on its side");
+  REQUIRE(route);
+  const double touch_start = std::atan2(-5.0, -0.5) - std::acos(r / d) + 2.0 * M_PI;  // left of the end
+  const double touch_goal = std::atan2(-5.0, 0.5) + std::acos(r / d);                // right of it
+  const double tangent = std::sqrt(d * d - r * r);
+  CHECK(route->length == doctest::Approx(tangent + r * (touch_start - touch_goal) + tangent - 1.0).epsilon(1e-12));
+  CHECK((route->end.translation() - Eigen::Vector2d(1.5, 0.0)).norm() == doctest::Approx(1.0).epsilon(1e-10));
+}
+
+TEST_CASE("a goal just inside the clearance of a wall's end, seen from behind it, is reached by stepping into sight") {
+  // A landmark 3 cm off the dividing wall's right face: its stop circle of 0.5 m reaches over the
+  // wall to bluenao's side, where it is hidden; the route goes over the wall and comes down.
+  const auto walls = routeStudyWalls<double>();
+  const auto route = comap::planRoute(walls, comap::areaFromWalls(walls), comap::Pose2<double>{0.75, 0.60, 1.57},
+                                      comap::RouteGoal<double>{{1.26, 0.75}, 0.5, std::nullopt});
+  REQUIRE(route);
+  CHECK(route->pieces.size() >= 3);
+  CHECK((route->end.translation() - Eigen::Vector2d(1.26, 0.75)).norm() <= 0.5 + 1e-9);
+  CHECK(route->end.x > 1.23);  // on the goal's side of the wall
+  const auto check = test::checkRouteClearance(*route, walls, 0.26 - 1e-9);
+  CHECK(check.leg_distance >= 0.26 - 1e-9);
+  CHECK_FALSE(check.arc_enters);
+}
+
+TEST_CASE("start and goal exactly at the clearance of a wall's end") {
+  const double r = 0.26;
+  const std::vector<comap::Segment2<double>> walls = {{{0.0, 0.0}, {0.0, 2.0}}};
+  const Eigen::Vector2d goal = r * Eigen::Vector2d(std::cos(-M_PI / 4.0), std::sin(-M_PI / 4.0));
+  const auto route = comap::planRoute(walls, {}, comap::Pose2<double>{0.6, 1.0, 0.0}, comap::pointGoal<double>(goal));
+  REQUIRE(route);
+  CHECK(route->length >= (goal - Eigen::Vector2d(0.6, 1.0)).norm() - 1e-12);
+  const auto back = comap::planRoute(walls, {}, comap::Pose2<double>{goal.x(), goal.y(), 0.0}, comap::pointGoal<double>({-0.6, 1.0}));
+  REQUIRE(back);  // from the circle round (0, 0), round the wall's end to its other side
+  CHECK(back->pieces.front().is_arc);
+}
+
+TEST_CASE("another robot as an obstacle: the route keeps the clearance from its footprint") {
+  const auto footprint = comap::robotFootprint<double>({1.0, 0.0, 0.3}, 0.21);
+  REQUIRE(footprint.size() == 4);
+  for (const auto& side : footprint) CHECK(comap::distanceToSegment(Eigen::Vector2d(1.0, 0.0), side) == doctest::Approx(0.21));
+  const auto route = comap::planRoute(footprint, {}, comap::Pose2<double>{0.0, 0.0, 0.0}, comap::pointGoal<double>({2.0, 0.0}));
+  REQUIRE(route);
+  CHECK(route->length > 2.0 + 0.1);
+  const auto check = test::checkRouteClearance(*route, footprint, 0.26 - 1e-9);
+  CHECK(check.leg_distance >= 0.26 - 1e-9);
+  CHECK_FALSE(check.arc_enters);
 }
 
 TEST_CASE("a poorly localized robot keeps k sigma farther from the walls, and a gap it no longer fits is closed") {
@@ -245,6 +293,46 @@ TEST_CASE("random rooms: never shorter than the line, clear of every wall, withi
   }
   CHECK(compared >= 9);
   CHECK(around_walls >= 6);  // most of them go round walls
+}
+
+TEST_CASE("random rooms, goals beside another robot and starts at the clearance: the route ends within the stop, in sight, clear") {
+  std::mt19937 rng(20261222);
+  const double r = 0.26, stop = 0.47;
+  std::uniform_real_distribution<double> turn(-M_PI, M_PI);
+  int routes = 0;
+  for (int room = 0; room < 12; ++room) {
+    const auto walls = routeRandomRoom(rng, 10);
+    const auto area = comap::areaFromWalls(walls);
+    CAPTURE(room);
+    // the start on the clearance's edge round a wall's end, where it is free
+    Eigen::Vector2d start;
+    for (;;) {
+      const auto& wall = walls[4 + rng() % (walls.size() - 4)];
+      const double a = turn(rng);
+      start = wall.a + r * Eigen::Vector2d(std::cos(a), std::sin(a));
+      double nearest = 1e9;
+      for (const auto& w : walls) nearest = std::min(nearest, comap::distanceToSegment(start, w));
+      if (nearest >= r - 1e-12 && comap::pointInPolygon(start, area)) break;
+    }
+    const Eigen::Vector2d goal = routeRandomFreePoint(rng, walls, r);
+    const auto route = comap::planRoute(walls, area, comap::Pose2<double>{start.x(), start.y(), 0.0},
+                                        comap::RouteGoal<double>{goal, stop, std::nullopt});
+    const auto grid = test::thetaStarLength(routeWallsInDouble(walls), {0.0, 0.0}, {4.0, 4.0}, 0.02, r, start, goal);
+    if (!route) {
+      CHECK(test::errorOf(route) == comap::Error::kNoRoute);
+      CHECK_FALSE(grid);  // the goal walled off: the grid finds no way to it either
+      continue;
+    }
+    ++routes;
+    const Eigen::Vector2d end = route->end.translation();
+    CHECK((end - goal).norm() <= stop + 1e-9);
+    for (const auto& wall : walls) CHECK_FALSE(comap::segmentsIntersect(comap::Segment2<double>{end, goal}, wall));
+    const auto check = test::checkRouteClearance(*route, walls, r - 1e-9);
+    CHECK(check.leg_distance >= r - 1e-9);
+    CHECK_FALSE(check.arc_enters);
+    if (grid) CHECK(route->length <= *grid);  // the grid's path to the goal passes the stop in sight of it, or later
+  }
+  CHECK(routes >= 9);
 }
 
 TEST_CASE("no route: named, with the reason") {

@@ -2,7 +2,8 @@
 /// Oracles for the route planner's tests, written apart from it: a route's clearance by the
 /// intersection of its arcs with each wall's stadium (not by the planner's distance minimization),
 /// and any-angle A* (Theta*, Nash et al. 2007) on a fine grid, whose path keeps the clearance by
-/// exact segment distances: an upper bound on the shortest route.
+/// exact segment distances: an upper bound on the shortest route (route_grid_oracle.cpp, compiled
+/// optimized and without the sanitizers: on a 2 cm grid it is most of the route tests' time).
 #pragma once
 
 #include <comap/core/geometry.hpp>
@@ -107,97 +108,10 @@ RouteClearanceCheck checkRouteClearance(const Route<Scalar>& route, const std::v
 /// @brief Theta* on a grid of @p cell [m] over @p low..@p high: a node is free when its point is
 /// at least @p clearance from every wall, a move (to a neighbour of 8, or straight from the
 /// parent's parent when that segment is free) when the segment is; start and goal join the
-/// nearest free nodes they see. @return the path length, or none.
-inline std::optional<double> thetaStarLength(const std::vector<Segment2<double>>& walls, const Eigen::Vector2d& low,
+/// nearest free nodes they see; the path found is then shortened by joining each of its vertices
+/// to the farthest later one in free sight. @return the path length, or none.
+std::optional<double> thetaStarLength(const std::vector<Segment2<double>>& walls, const Eigen::Vector2d& low,
                                              const Eigen::Vector2d& high, double cell, double clearance,
-                                             const Eigen::Vector2d& start, const Eigen::Vector2d& goal) {
-  const auto freeSegment = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    for (const auto& wall : walls) {
-      if (segmentDistance({a, b}, wall) < clearance) return false;
-    }
-    return true;
-  };
-  const int nx = static_cast<int>(std::floor((high.x() - low.x()) / cell)) + 1;
-  const int ny = static_cast<int>(std::floor((high.y() - low.y()) / cell)) + 1;
-  const int count = nx * ny;
-  const int s = count, g = count + 1;  // the start and goal nodes
-  const auto point = [&](int k) -> Eigen::Vector2d {
-    if (k == s) return start;
-    if (k == g) return goal;
-    return low + cell * Eigen::Vector2d(k % nx, k / nx);
-  };
-  std::vector<char> node_free(static_cast<std::size_t>(count));
-  for (int k = 0; k < count; ++k) {
-    const Eigen::Vector2d p = point(k);
-    bool ok = true;
-    for (const auto& wall : walls) ok = ok && distanceToSegment(p, wall) >= clearance;
-    node_free[static_cast<std::size_t>(k)] = ok;
-  }
-  if (freeSegment(start, goal)) return (goal - start).norm();
-  std::vector<double> cost(static_cast<std::size_t>(count + 2), std::numeric_limits<double>::infinity());
-  std::vector<int> parent(static_cast<std::size_t>(count + 2), -1);
-  std::vector<char> closed(static_cast<std::size_t>(count + 2), 0);
-  using Entry = std::pair<double, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-  const auto h = [&](int k) { return (point(k) - goal).norm(); };
-  cost[static_cast<std::size_t>(s)] = 0.0;
-  parent[static_cast<std::size_t>(s)] = s;
-  open.push({h(s), s});
-  // The grid nodes that join the start and goal: those within 3 cells they see.
-  const auto near = [&](const Eigen::Vector2d& p) {
-    std::vector<int> nodes;
-    const int cx = static_cast<int>(std::lround((p.x() - low.x()) / cell)), cy = static_cast<int>(std::lround((p.y() - low.y()) / cell));
-    for (int dy = -3; dy <= 3; ++dy) {
-      for (int dx = -3; dx <= 3; ++dx) {
-        const int x = cx + dx, y = cy + dy;
-        if (x < 0 || y < 0 || x >= nx || y >= ny || !node_free[static_cast<std::size_t>(y * nx + x)]) continue;
-        if (freeSegment(p, point(y * nx + x))) nodes.push_back(y * nx + x);
-      }
-    }
-    return nodes;
-  };
-  const std::vector<int> start_nodes = near(start), goal_nodes = near(goal);
-  while (!open.empty()) {
-    const int k = open.top().second;
-    open.pop();
-    if (closed[static_cast<std::size_t>(k)]) continue;
-    closed[static_cast<std::size_t>(k)] = 1;
-    if (k == g) return cost[static_cast<std::size_t>(g)];
-    std::vector<int> next;
-    if (k == s) {
-      next = start_nodes;
-    } else {
-      const int x = k % nx, y = k / nx;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int u = x + dx, v = y + dy;
-          if ((dx || dy) && u >= 0 && v >= 0 && u < nx && v < ny && node_free[static_cast<std::size_t>(v * nx + u)]) next.push_back(v * nx + u);
-        }
-      }
-      if (std::find(goal_nodes.begin(), goal_nodes.end(), k) != goal_nodes.end()) next.push_back(g);
-    }
-    for (const int m : next) {
-      if (closed[static_cast<std::size_t>(m)]) continue;
-      const int grand = parent[static_cast<std::size_t>(k)];
-      double c = 0.0;
-      int via = -1;
-      if (grand != k && freeSegment(point(grand), point(m))) {
-        c = cost[static_cast<std::size_t>(grand)] + (point(m) - point(grand)).norm();
-        via = grand;
-      } else if (freeSegment(point(k), point(m))) {
-        c = cost[static_cast<std::size_t>(k)] + (point(m) - point(k)).norm();
-        via = k;
-      } else {
-        continue;
-      }
-      if (c < cost[static_cast<std::size_t>(m)]) {
-        cost[static_cast<std::size_t>(m)] = c;
-        parent[static_cast<std::size_t>(m)] = via;
-        open.push({c + h(m), m});
-      }
-    }
-  }
-  return std::nullopt;
-}
+                                             const Eigen::Vector2d& start, const Eigen::Vector2d& goal);
 
 }  // namespace comap::test

@@ -19,6 +19,7 @@
 #include <optional>
 #include <queue>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -66,42 +67,67 @@ template <typename Scalar> RouteGoal<Scalar> robotGoal(const Vector2<Scalar>& po
   return {point, Scalar(2) * options.robot_radius + options.margin, std::nullopt};
 }
 
-/// @brief Where to stand to look at a landmark at @p mark: on the wall it is stuck on (the nearest
-/// within @p on_wall [m]), the points options.landmark_distance out along the wall's normal on
-/// each side, facing the mark, that are inside @p area (when not empty) and see the mark (no other
-/// wall between); a mark on no wall: a goal options.landmark_distance short of it, facing it.
+/// @brief Where to stand to look at a landmark at @p mark: on a wall it is stuck on (within
+/// @p on_wall [m]; the nearest first, and of walls as near one it lies along rather than at the
+/// end of, as a mark at a partition's foot on the floor wall), the points
+/// options.landmark_distance out along that wall's normal on each side, facing the mark, that are
+/// inside @p area (when not empty) and see the mark (no other wall between); the next wall's when
+/// the first gives none. A mark on no wall: a goal options.landmark_distance short of it, facing it.
 /// planRoute() of several goals takes the shortest route to any.
+/// @return the goals; none when every wall the mark is on leaves no such point
 template <typename Scalar>
 std::vector<RouteGoal<Scalar>> landmarkGoals(const std::vector<Segment2<Scalar>>& walls, const Polygon2<Scalar>& area,
                                              const Vector2<Scalar>& mark, const RouteOptions<Scalar>& options = {},
                                              Scalar on_wall = Scalar(0.02)) {
-  const Segment2<Scalar>* nearest = nullptr;
-  Scalar best = on_wall;
+  struct Candidate {
+    const Segment2<Scalar>* wall;
+    Scalar distance;
+    bool at_end;
+  };
+  std::vector<Candidate> candidates;
   for (const auto& wall : walls) {
     const Scalar d = distanceToSegment(mark, wall);
-    if (d <= best && (wall.b - wall.a).norm() > Scalar(0)) {
-      best = d;
-      nearest = &wall;
-    }
+    if (d > on_wall || !((wall.b - wall.a).norm() > Scalar(0))) continue;
+    const Vector2<Scalar> foot = closestPointOnSegment(mark, wall);
+    candidates.push_back({&wall, d, (foot - wall.a).norm() <= on_wall || (foot - wall.b).norm() <= on_wall});
   }
-  if (nearest == nullptr) return {{mark, options.landmark_distance, std::nullopt}};
-  const Vector2<Scalar> axis = (nearest->b - nearest->a).normalized();
-  const Vector2<Scalar> normal(-axis.y(), axis.x());
-  const Vector2<Scalar> on_face = closestPointOnSegment(mark, *nearest);
-  std::vector<RouteGoal<Scalar>> goals;
-  for (const Scalar side : {Scalar(1), Scalar(-1)}) {
-    const Vector2<Scalar> stand = on_face + side * options.landmark_distance * normal;
-    if (!area.empty() && !pointInPolygon(stand, area)) continue;
-    bool seen = true;
-    for (const auto& wall : walls) {
-      if (&wall == nearest || distanceToSegment(on_face, wall) <= best) continue;  // walls the mark is on
-      if (segmentsIntersect(Segment2<Scalar>{stand, on_face}, wall)) seen = false;
+  if (candidates.empty()) return {{mark, options.landmark_distance, std::nullopt}};
+  std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
+    return x.distance < y.distance - Scalar(1e-6) || (std::abs(x.distance - y.distance) <= Scalar(1e-6) && !x.at_end && y.at_end);
+  });
+  for (const Candidate& candidate : candidates) {
+    const Segment2<Scalar>& on = *candidate.wall;
+    const Vector2<Scalar> axis = (on.b - on.a).normalized();
+    const Vector2<Scalar> normal(-axis.y(), axis.x());
+    const Vector2<Scalar> on_face = closestPointOnSegment(mark, on);
+    std::vector<RouteGoal<Scalar>> goals;
+    for (const Scalar side : {Scalar(1), Scalar(-1)}) {
+      const Vector2<Scalar> stand = on_face + side * options.landmark_distance * normal;
+      if (!area.empty() && !pointInPolygon(stand, area)) continue;
+      bool seen = true;
+      for (const auto& wall : walls) {
+        if (distanceToSegment(on_face, wall) <= on_wall) continue;  // the walls the mark is on
+        if (segmentsIntersect(Segment2<Scalar>{stand, on_face}, wall)) seen = false;
+      }
+      if (!seen) continue;
+      const Vector2<Scalar> look = on_face - stand;
+      goals.push_back({stand, Scalar(0), std::atan2(look.y(), look.x())});
     }
-    if (!seen) continue;
-    const Vector2<Scalar> look = on_face - stand;
-    goals.push_back({stand, Scalar(0), std::atan2(look.y(), look.x())});
+    if (!goals.empty()) return goals;
   }
-  return goals;
+  return {};
+}
+
+/// @brief The square of walls round a robot of radius @p radius at @p pose (its sides along the
+/// robot's axes, radius from its centre): another robot as an obstacle, the route keeping its
+/// clearance from the square, so at least clearance from the robot's circle.
+template <typename Scalar> std::vector<Segment2<Scalar>> robotFootprint(const Pose2<Scalar>& pose, Scalar radius) {
+  std::vector<Vector2<Scalar>> corners;
+  for (const auto& corner : {Vector2<Scalar>(radius, radius), Vector2<Scalar>(-radius, radius), Vector2<Scalar>(-radius, -radius),
+                             Vector2<Scalar>(radius, -radius)}) {
+    corners.push_back(pose * corner);
+  }
+  return {{corners[0], corners[1]}, {corners[1], corners[2]}, {corners[2], corners[3]}, {corners[3], corners[0]}};
 }
 
 /// One piece of a route: a straight leg, or an arc of `radius` round `centre` (a wall's end).
@@ -260,6 +286,31 @@ struct RouteWorld {
   }
 };
 
+/// Flags per key of planRoute()'s search: an array for up to 4 Mi keys, a hash map beyond (the
+/// keys grow with the square of the wall ends; the search touches few of them).
+class RouteKeyFlags {
+ public:
+  explicit RouteKeyFlags(std::int64_t count) {
+    if (count <= (std::int64_t(1) << 22)) flat_.assign(static_cast<std::size_t>(std::max<std::int64_t>(count, 0)), 0);
+    else sparse_.reserve(1 << 14);
+    use_flat_ = count <= (std::int64_t(1) << 22);
+  }
+  std::uint8_t get(std::int64_t key) const {
+    if (use_flat_) return flat_[static_cast<std::size_t>(key)];
+    const auto at = sparse_.find(key);
+    return at == sparse_.end() ? std::uint8_t(0) : at->second;
+  }
+  void set(std::int64_t key, std::uint8_t value) {
+    if (use_flat_) flat_[static_cast<std::size_t>(key)] = value;
+    else sparse_[key] = value;
+  }
+
+ private:
+  bool use_flat_ = true;
+  std::vector<std::uint8_t> flat_;
+  std::unordered_map<std::int64_t, std::uint8_t> sparse_;
+};
+
 /// @brief The line tangent to two circles (centre, signed radius s: > 0 passes it turning
 /// counter-clockwise, < 0 clockwise, 0 a point), leaving the first towards the second:
 /// p_i = c_i + s_i n with n . (c2 - c1) = s1 - s2 and the direction (-n_y, n_x) along c2 - c1.
@@ -268,8 +319,9 @@ inline bool routeTangent(const Eigen::Vector2d& c1, double s1, const Eigen::Vect
   const Eigen::Vector2d w = c2 - c1;
   const double length = w.norm();
   if (!(length > 0.0)) return false;
-  const double k = (s1 - s2) / length;
-  if (std::abs(k) > 1.0) return false;
+  // |k| = 1 is a point on the circle (a start or goal at the clearance): rounding may push it past
+  const double k = std::clamp((s1 - s2) / length, -1.0, 1.0);
+  if (std::abs(s1 - s2) > length * (1.0 + 1e-9)) return false;
   const Eigen::Vector2d u = w / length, v(-u.y(), u.x());
   const double h = std::sqrt(std::max(0.0, 1.0 - k * k));
   // The direction (-n_y, n_x) must point along w: with n = k u - h v it is k v + h u.
@@ -294,18 +346,22 @@ inline double arcSweep(double from, double to, int orientation) {
   return orientation > 0 ? d : -d;
 }
 
-/// The first point of the segment p-q inside the disc (g, radius): its parameter in [0, 1], or
-/// none when the segment stays outside (or the radius is 0).
-inline std::optional<double> segmentEntersDisc(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& g, double radius) {
+/// The parameters [t_in, t_out] of the part of the segment p-q inside the disc (g, radius), or none.
+inline std::optional<std::pair<double, double>> segmentInDisc(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& g,
+                                                              double radius) {
   if (!(radius > 0.0)) return std::nullopt;
   const Eigen::Vector2d d = q - p, m = p - g;
-  if (m.squaredNorm() <= radius * radius) return 0.0;
   const double a = d.squaredNorm(), b = m.dot(d), c = m.squaredNorm() - radius * radius;
+  if (!(a > 0.0)) {
+    if (c <= 0.0) return std::make_pair(0.0, 0.0);
+    return std::nullopt;
+  }
   const double disc = b * b - a * c;
-  if (!(a > 0.0) || disc < 0.0) return std::nullopt;
-  const double t = (-b - std::sqrt(disc)) / a;
-  if (t < 0.0 || t > 1.0) return std::nullopt;
-  return t;
+  if (disc < 0.0) return std::nullopt;
+  const double root = std::sqrt(disc);
+  const double t_in = std::max(0.0, (-b - root) / a), t_out = std::min(1.0, (-b + root) / a);
+  if (t_in > t_out) return std::nullopt;
+  return std::make_pair(t_in, t_out);
 }
 
 /// The first angle of the arc (centre, r, begin, signed sweep) inside the disc (g, radius), as the
@@ -346,17 +402,19 @@ inline std::string routeWallText(const Segment2<double>& wall, const Eigen::Vect
 /// circles of that radius round the wall ends (legs tangent to two circles or from the start,
 /// arcs along a circle; Latombe 1991, "Robot Motion Planning", ch. 4; the shortest path among
 /// discs is made of such pieces). The path is exact: every leg and arc is checked against every
-/// wall by its exact distance (no sampling). A goal with stop_distance > 0 is reached where the
-/// path first comes that close to its point in sight of it: the shortest such route when that
-/// point is on the goal's circle (its line to the goal clear); when the nearest part of the circle
-/// is behind a wall, the first point of the tangent graph's legs that sees the goal (shortest
-/// among those, not always the shortest walk into sight). Computed in double about the start (float far from
+/// wall by its exact distance (no sampling). A goal with stop_distance > 0 is reached at the first
+/// point of a leg within that distance of its point that sees it (no wall between): where the leg
+/// enters the goal's circle, or crosses the edge of a wall's shadow inside it (the ray from the goal
+/// through a wall's end, beyond it), and the same on an arc. That is the shortest route unless the
+/// best way into sight is a leg that meets a shadow's edge across open floor (not along the tangent
+/// graph): then a route is found, not always the shortest. Computed in double about the start (float far from
 /// the origin keeps its precision). Walls are segments of no thickness: draw a thick wall by its
 /// faces (as the study's dividing wall), a polygon by its edges.
 /// @return the route, or a RouteError: kNonFiniteInput, kInvalidDistance (radius <= 0, margin,
 /// stop distance or arc tolerance < 0 or 0), kInvalidCovariance (not symmetric positive
 /// semi-definite), kNoRoute (the robot or the goal within the clearance of a wall, either outside
-/// the area, or the goal walled off), each with a reason naming the wall
+/// the area, or the goal walled off), each with a reason naming the wall. Other robots are not
+/// obstacles unless given as walls (robotFootprint()).
 template <typename Scalar>
 Result<Route<Scalar>, RouteError> planRoute(const std::vector<Segment2<Scalar>>& walls, const Polygon2<Scalar>& area,
                                             const Pose2<Scalar>& start, const RouteGoal<Scalar>& goal,
@@ -388,7 +446,7 @@ Result<Route<Scalar>, RouteError> planRoute(const std::vector<Segment2<Scalar>>&
   if (!(goal.stop_distance >= Scalar(0))) return fail(Error::kInvalidDistance, "the goal's stop distance must be >= 0");
   if (!position_covariance.allFinite()) return fail(Error::kNonFiniteInput, "the position covariance is not finite");
   {
-    const Eigen::Matrix2d sigma = position_covariance.template cast<double>();
+    const Eigen::Matrix2d& sigma = position_covariance.template cast<double>();  // a copy for float only
     const double asymmetry = std::abs(sigma(0, 1) - sigma(1, 0));
     if (asymmetry > 1e-9 * (std::abs(sigma(0, 0)) + std::abs(sigma(1, 1)) + 1e-300) ||
         detail::smallestEigenvalue(sigma) < -1e-12 * (sigma.norm() + 1e-300)) {
@@ -526,11 +584,73 @@ Result<Route<Scalar>, RouteError> planRoute(const std::vector<Segment2<Scalar>>&
   nodes.reserve(4096);
   using Entry = std::pair<double, int>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  // Per leg key: whether its leg was checked (1), found free (2), its node closed (4); in an array
+  // while there are at most 4 Mi keys (some 500 walls), in a hash map beyond.
   const std::int64_t key_count = static_cast<std::int64_t>(n + 1) * 2 * n * 2;
-  std::vector<std::uint8_t> closed(static_cast<std::size_t>(key_count), 0);
-  std::vector<std::int8_t> leg_free(static_cast<std::size_t>(key_count), -1);
+  detail::RouteKeyFlags flags(key_count);
   std::vector<std::vector<int>> expanded_on(static_cast<std::size_t>(2 * n));  // per circle and turn
   const auto heuristic = [&](const V& p) { return std::max(0.0, (p - goal_point).norm() - stop); };
+
+  // The first point of the leg p-q within `stop` of the goal that sees it, as its parameter: where
+  // the leg enters the goal's circle, or later where it crosses the shadow's edge of a wall end
+  // (the ray from the goal through that end, beyond it).
+  const auto firstInSight = [&](const V& p, const V& q) -> std::optional<double> {
+    if (!(stop > 0.0)) return std::nullopt;  // a point goal: reached at the leg's end
+    const auto inside = detail::segmentInDisc(p, q, goal_point, stop * (1.0 + 1e-12) + 1e-12);  // a target on the circle is in
+    if (!inside) return std::nullopt;
+    const double epsilon = 1e-9;
+    if (world.sees(p + inside->first * (q - p), goal_point)) return inside->first;
+    std::vector<double> crossings;
+    const V d = q - p;
+    for (const V& end : circles) {
+      const V away = end - goal_point;  // the shadow's edge: end + s away, s >= 0
+      const double denominator = d.x() * away.y() - d.y() * away.x();
+      if (std::abs(denominator) < 1e-300) continue;
+      const V w = end - p;
+      const double t = (w.x() * away.y() - w.y() * away.x()) / denominator;
+      const double along = (w.x() * d.y() - w.y() * d.x()) / denominator;
+      if (t > inside->first && t <= inside->second && along >= 0.0) crossings.push_back(t);
+    }
+    std::sort(crossings.begin(), crossings.end());
+    for (const double t : crossings) {
+      const double after = std::min(inside->second, t + epsilon);
+      if (world.sees(p + after * d, goal_point)) return after;
+    }
+    return std::nullopt;
+  };
+
+  // The same on an arc (centre, begin angle, signed sweep), as the signed turn to that point: where
+  // it enters the goal's circle, or crosses a shadow's edge inside it.
+  const auto firstInSightOnArc = [&](const V& centre, double begin, double sweep) -> std::optional<double> {
+    if (!(stop > 0.0) || sweep == 0.0 || (centre - goal_point).norm() > stop + r) return std::nullopt;
+    const int turning = sweep > 0.0 ? 1 : -1;
+    const auto at = [&](double turn) { return V(centre + r * V(std::cos(begin + turn), std::sin(begin + turn))); };
+    const auto inDisc = [&](double turn) { return (at(turn) - goal_point).norm() <= stop * (1.0 + 1e-12) + 1e-12; };
+    std::vector<double> turns;
+    if (inDisc(0.0)) turns.push_back(0.0);
+    if (const auto entry = detail::arcEntersDisc(centre, r, begin, sweep, goal_point, stop)) turns.push_back(*entry);
+    for (const V& end : circles) {  // the ray end + s (end - goal), s >= 0, meets the circle
+      const V away = end - goal_point;
+      const double aa = away.squaredNorm();
+      if (!(aa > 0.0)) continue;
+      const V m = end - centre;
+      const double bb = m.dot(away), cc = m.squaredNorm() - r * r, disc = bb * bb - aa * cc;
+      if (disc < 0.0) continue;
+      for (const double sign : {-1.0, 1.0}) {
+        const double along = (-bb + sign * std::sqrt(disc)) / aa;
+        if (along < 0.0) continue;
+        const V hit = m + along * away;
+        const double turn = detail::arcSweep(begin, std::atan2(hit.y(), hit.x()), turning);
+        if (std::abs(turn) <= std::abs(sweep)) turns.push_back(turn);
+      }
+    }
+    std::sort(turns.begin(), turns.end(), [](double x, double y) { return std::abs(x) < std::abs(y); });
+    for (const double turn : turns) {
+      const double after = turning * std::min(std::abs(sweep), std::abs(turn) + 1e-9);
+      if (inDisc(after) && world.sees(at(after), goal_point)) return after;
+    }
+    return std::nullopt;
+  };
 
   // Push the node: the arc on the parent's circle to `departure`, then the leg to `arrival`,
   // cut short where it first comes within `stop` of the goal.
@@ -553,7 +673,7 @@ Result<Route<Scalar>, RouteError> planRoute(const std::vector<Segment2<Scalar>>&
                        : from.orientation * std::atan2(std::max(0.0, from.orientation * (a.x() * x.y() - a.y() * x.x())), a.dot(x));
       g = from.g;
       const double begin = stop > 0.0 ? std::atan2(a.y(), a.x()) : 0.0;
-      if (const auto entry = detail::arcEntersDisc(centre, r, begin, node.sweep, goal_point, stop)) {
+      if (const auto entry = firstInSightOnArc(centre, begin, node.sweep)) {  // the route ends there, on the arc
         node.sweep = *entry;
         node.arrival = centre + r * V(std::cos(begin + *entry), std::sin(begin + *entry));
         node.departure = node.arrival;
@@ -567,14 +687,14 @@ Result<Route<Scalar>, RouteError> planRoute(const std::vector<Segment2<Scalar>>&
       }
       g += r * std::abs(node.sweep);
     }
-    if (const auto entry = detail::segmentEntersDisc(departure, arrival, goal_point, stop)) {
-      node.arrival = departure + *entry * (arrival - departure);
+    if (const auto t = firstInSight(departure, arrival)) {
+      node.arrival = departure + *t * (arrival - departure);
       node.circle = -1;
       node.key = -1;
     } else if (to_target) {
+      if (stop > 0.0 || !(arrival == goal_point)) return;  // not the goal
       node.circle = -1;
       node.key = -1;
-      if (stop > 0.0 && (arrival - goal_point).norm() > stop * (1.0 + 1e-9) + world.eps) return;  // not the goal
     }
     node.g = g + (node.arrival - departure).norm();
     nodes.push_back(node);
@@ -617,7 +737,8 @@ Result<Route<Scalar>, RouteError> planRoute(const std::vector<Segment2<Scalar>>&
         if (!detail::routeTangent(c1, s1, circles[static_cast<std::size_t>(j)], orientation * r, p1, p2)) continue;
         if (!farSide(j, p2) || !departs(p1)) continue;
         const std::int64_t key = (from_key + j) * 2 + (orientation > 0 ? 1 : 0);
-        if (closed[static_cast<std::size_t>(key)] || leg_free[static_cast<std::size_t>(key)] == 0) continue;
+        const std::uint8_t known = flags.get(key);
+        if ((known & 4) || known == 1) continue;  // closed, or its leg is blocked
         push(index, p1, p2, j, orientation, key, false);
       }
     }
@@ -627,11 +748,7 @@ Result<Route<Scalar>, RouteError> planRoute(const std::vector<Segment2<Scalar>>&
   };
 
   std::optional<int> found;
-  if ((goal_point - start_point).norm() <= stop) {
-    if (!world.sees(start_point, goal_point)) {
-      return fail(Error::kNoRoute, "the robot is within " + detail::routeNumber(stop) +
-                                       " m of the goal but a wall stands between them: give a point goal on its side");
-    }
+  if ((goal_point - start_point).norm() <= stop && world.sees(start_point, goal_point)) {
     found = -1;  // already there
   } else {
     expand(-1);
@@ -640,7 +757,7 @@ Result<Route<Scalar>, RouteError> planRoute(const std::vector<Segment2<Scalar>>&
     const int index = open.top().second;
     open.pop();
     const Node node = nodes[static_cast<std::size_t>(index)];
-    if (node.key >= 0 && closed[static_cast<std::size_t>(node.key)]) continue;
+    if (node.key >= 0 && (flags.get(node.key) & 4)) continue;
     if (node.parent >= 0) {
       const Node& from = nodes[static_cast<std::size_t>(node.parent)];
       const V& centre = circles[static_cast<std::size_t>(from.circle)];
@@ -648,9 +765,12 @@ Result<Route<Scalar>, RouteError> planRoute(const std::vector<Segment2<Scalar>>&
     }
     if (!node.ends_on_arc) {
       if (node.key >= 0) {
-        std::int8_t& known = leg_free[static_cast<std::size_t>(node.key)];
-        if (known < 0) known = world.freeSegment(node.departure, node.arrival) ? 1 : 0;
-        if (!known) continue;
+        std::uint8_t known = flags.get(node.key);
+        if (!(known & 1)) {
+          known = static_cast<std::uint8_t>(1 | (world.freeSegment(node.departure, node.arrival) ? 2 : 0));
+          flags.set(node.key, known);
+        }
+        if (!(known & 2)) continue;
       } else if (!world.freeSegment(node.departure, node.arrival)) {
         continue;
       }
@@ -660,10 +780,10 @@ Result<Route<Scalar>, RouteError> planRoute(const std::vector<Segment2<Scalar>>&
       if (inside && (stop == 0.0 || world.sees(node.arrival, goal_point))) found = index;
       continue;
     }
-    closed[static_cast<std::size_t>(node.key)] = 1;
+    flags.set(node.key, static_cast<std::uint8_t>(flags.get(node.key) | 4));
     // An arrival that an earlier one on the same circle, turning the same way, reaches along a
     // free arc at no more cost adds nothing: every departure it has, the earlier one has too.
-    std::vector<int>& expanded = expanded_on[static_cast<std::size_t>(node.circle * 2 + (node.orientation > 0 ? 1 : 0))];
+    std::vector<int>& expanded = expanded_on[static_cast<std::size_t>(node.circle) * 2 + (node.orientation > 0 ? 1 : 0)];
     const V& centre = circles[static_cast<std::size_t>(node.circle)];
     const bool bounded = !incident[static_cast<std::size_t>(node.circle)].empty();
     const bool dominated = bounded && std::any_of(expanded.begin(), expanded.end(), [&](int earlier) {
