@@ -350,12 +350,7 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
   }
   svg.endGroup();
 
-  struct Label {
-    double u, v, clearance;
-    std::string text;
-    std::string colour;
-  };
-  std::vector<Label> pending;
+  std::vector<detail::PendingLabel> pending;
   // An oriented landmark's yaw as a tick off its symbol, kept clear of the labels.
   const auto addYaw = [&](double u, double v, double yaw, double from, const char* colour) {
     detail::yawTick(svg, u, v, yaw, from, colour);
@@ -400,19 +395,7 @@ Result<std::string> mapSvgString(const SharedMap<Scalar>& map, const MapSvgScene
   }
   svg.endGroup();
 
-  if (options.labels) {
-    svg.beginGroup("labels");
-    for (const auto& label : pending) {
-      const auto [x, y] = labels.place(label.u, label.v, label.clearance, label.text, detail::kLabelSize);
-      SvgTextStyle style;
-      style.size = detail::kLabelSize;
-      style.fill = label.colour;
-      style.bold = true;
-      style.halo = true;
-      svg.text(x, y, label.text, style, "label");
-    }
-    svg.endGroup();
-  }
+  if (options.labels) detail::drawLabels(svg, labels, pending);
   detail::drawPlotBorder(svg, frame);
   if (options.scale_bar) detail::drawScaleBar(svg, frame);
 

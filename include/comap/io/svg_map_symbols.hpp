@@ -116,6 +116,54 @@ inline void errorLine(SvgDocument& svg, double u1, double v1, double u2, double 
   svg.line(u1, v1, u2, v2, style, css_class);
 }
 
+/// A label waiting for its place: the point it names [px], the room its symbol takes round it
+/// [px], its text and colour.
+struct PendingLabel {
+  double u, v, clearance;
+  std::string text;
+  std::string colour;
+};
+
+/// @brief Every label of @p pending placed clear of what @p labels holds (LabelPlacer::place) and
+/// drawn bold with a halo, in a group "labels".
+inline void drawLabels(SvgDocument& svg, LabelPlacer& labels, const std::vector<PendingLabel>& pending) {
+  svg.beginGroup("labels");
+  for (const PendingLabel& label : pending) {
+    const auto [x, y] = labels.place(label.u, label.v, label.clearance, label.text, kLabelSize);
+    SvgTextStyle style;
+    style.size = kLabelSize;
+    style.fill = label.colour;
+    style.bold = true;
+    style.halo = true;
+    svg.text(x, y, label.text, style, "label");
+  }
+  svg.endGroup();
+}
+
+/// @brief Known landmarks (black discs, group "known-landmarks") and unknown ones (purple diamonds,
+/// group "unknown-landmarks") at their map points through @p frame, each an obstacle for @p labels
+/// and given a pending label of its id.
+inline void drawLandmarkSymbols(SvgDocument& svg, const SvgFrame& frame, LabelPlacer& labels, std::vector<PendingLabel>& pending,
+                                const std::vector<std::pair<LandmarkId, Vector2<double>>>& known,
+                                const std::vector<std::pair<LandmarkId, Vector2<double>>>& unknown) {
+  svg.beginGroup("known-landmarks");
+  for (const auto& landmark : known) {
+    const double u = frame.u(landmark.second.x()), v = frame.v(landmark.second.y());
+    knownSymbol(svg, u, v);
+    labels.addObstacle({u - kKnownRadius, v - kKnownRadius, u + kKnownRadius, v + kKnownRadius});
+    pending.push_back({u, v, kKnownRadius, std::to_string(landmark.first), kKnownColour});
+  }
+  svg.endGroup();
+  svg.beginGroup("unknown-landmarks");
+  for (const auto& landmark : unknown) {
+    const double u = frame.u(landmark.second.x()), v = frame.v(landmark.second.y());
+    unknownSymbol(svg, u, v, false, "unknown-landmark");
+    labels.addObstacle({u - kUnknownHalf, v - kUnknownHalf, u + kUnknownHalf, v + kUnknownHalf});
+    pending.push_back({u, v, kUnknownHalf, std::to_string(landmark.first), kUnknownColour});
+  }
+  svg.endGroup();
+}
+
 /// How a robot symbol looks: its colour, dashed outline for a true pose, size (1: the map's symbol).
 struct RobotLook {
   std::string colour;

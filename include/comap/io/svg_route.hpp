@@ -402,12 +402,7 @@ inline Result<std::string> routeSvgString(const RouteSvgScene& scene, const Rout
     }
   }
 
-  struct Label {
-    double u, v, clearance;
-    std::string text;
-    std::string colour;
-  };
-  std::vector<Label> pending;
+  std::vector<detail::PendingLabel> pending;
   if (route != nullptr) {
     svg.beginGroup("route-ends");
     detail::robotSymbol(svg, frame.u(route->end.x), frame.v(route->end.y), route->end.heading, {colour, true, robot_size, ""},
@@ -428,38 +423,8 @@ inline Result<std::string> routeSvgString(const RouteSvgScene& scene, const Rout
     }
     svg.endGroup();
   }
-  svg.beginGroup("known-landmarks");
-  for (const auto& landmark : scene.known) {
-    const double u = frame.u(landmark.second.x()), v = frame.v(landmark.second.y());
-    detail::knownSymbol(svg, u, v);
-    const double r = detail::kKnownRadius;
-    labels.addObstacle({u - r, v - r, u + r, v + r});
-    pending.push_back({u, v, r, std::to_string(landmark.first), detail::kKnownColour});
-  }
-  svg.endGroup();
-  svg.beginGroup("unknown-landmarks");
-  for (const auto& landmark : scene.unknown) {
-    const double u = frame.u(landmark.second.x()), v = frame.v(landmark.second.y());
-    detail::unknownSymbol(svg, u, v, false, "unknown-landmark");
-    const double h = detail::kUnknownHalf;
-    labels.addObstacle({u - h, v - h, u + h, v + h});
-    pending.push_back({u, v, h, std::to_string(landmark.first), detail::kUnknownColour});
-  }
-  svg.endGroup();
-
-  if (options.labels) {
-    svg.beginGroup("labels");
-    for (const Label& label : pending) {
-      const auto [x, y] = labels.place(label.u, label.v, label.clearance, label.text, detail::kLabelSize);
-      SvgTextStyle style;
-      style.size = detail::kLabelSize;
-      style.fill = label.colour;
-      style.bold = true;
-      style.halo = true;
-      svg.text(x, y, label.text, style, "label");
-    }
-    svg.endGroup();
-  }
+  detail::drawLandmarkSymbols(svg, frame, labels, pending, scene.known, scene.unknown);
+  if (options.labels) detail::drawLabels(svg, labels, pending);
   detail::drawPlotBorder(svg, frame);
   if (options.scale_bar) detail::drawScaleBar(svg, frame);
   if (!legend.empty()) legend.draw(svg, layout.legend_x, layout.legend_y, legend.width());
