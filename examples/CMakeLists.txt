@@ -204,29 +204,42 @@ comap_map_test(plan_bad_option PROGRAM comap-plan EXIT 2 ARGS --bogus STDOUT_EMP
 add_executable(comap-route comap_route.cpp)
 target_link_libraries(comap-route PRIVATE ${COMAP_PROGRAM_LIBRARY} comap_warnings CLI11::CLI11)
 set(study "${CMAKE_CURRENT_SOURCE_DIR}/scenarios/study_exp1.csv")
-comap_map_test(route_to_a_point PROGRAM comap-route EXIT 0 ARGS ${study} --robot bluenao --to 1.8,0.4
-               STDOUT_HAS "study_exp1: bluenao to (1.800, 0.400), clearance 0.260 m\nroute: 1.984 m, 5 pieces"
+# The study's room with one robot (the other would stand on the goal: robots are obstacles).
+set(room_walls "Type,ID,X,Y,Heading\nWall,0,0,2.4,0\nWall,2.4,0,2.4,2.4\nWall,2.4,2.4,0,2.4\nWall,0,2.4,0,0\nWall,1.16,0,1.16,1\nWall,1.16,1,1.23,1\nWall,1.23,1,1.23,0\n")
+comap_map_test(route_to_a_point PROGRAM comap-route EXIT 0 ARGS blue.csv --robot bluenao --to 1.8,0.4
+               SETUP "write:blue.csv:${room_walls}Robot,bluenao,0.75,0.60,1.57"
+               STDOUT_HAS "blue: bluenao to (1.800, 0.400), clearance 0.260 m\nroute: 1.984 m, 5 pieces"
                "arc (0.914, 1.083) -> (1.160, 1.260) 0.323 m round (1.160, 1.000), clockwise"
                "leg (1.160, 1.260) -> (1.230, 1.260) 0.070 m" "ends at (1.800, 0.400)" STDERR_EMPTY)
-comap_map_test(route_back PROGRAM comap-route EXIT 0 ARGS ${study} --robot orangenao --to 0.75,0.6 --heading 1.5708
+comap_map_test(route_back PROGRAM comap-route EXIT 0 ARGS orange.csv --robot orangenao --to 0.75,0.6 --heading 1.5708
+               SETUP "write:orange.csv:${room_walls}Robot,orangenao,1.80,0.40,1.57"
                STDOUT_HAS "route: 1.984 m, 5 pieces" "round (1.230, 1.000), counter-clockwise"
                "ends at (0.750, 0.600), heading 1.571 rad")
+comap_map_test(route_robots_are_obstacles PROGRAM comap-route EXIT 1 ARGS ${study} --robot bluenao --to 1.8,0.45 STDOUT_EMPTY
+               STDERR_HAS "comap-route: no route for bluenao to (1.800, 0.450): orangenao in the way (without the other robots there is a route); nothing written")
+# b stands on the line from a to (2.5, 1.5): round the top of its 0.42 m square, 2 x 0.775 m of
+# tangents to the circles round its corners, 2 x 0.151 m of arc and 0.42 m along it (worked by hand).
+comap_map_test(route_round_a_robot PROGRAM comap-route EXIT 0 ARGS two.csv --robot a --to 2.5,1.5
+               SETUP "write:two.csv:Type,ID,X,Y,Heading\nWall,0,0,3,0\nWall,3,0,3,3\nWall,3,3,0,3\nWall,0,3,0,0\nRobot,a,0.5,1.5,0\nRobot,b,1.5,1.5,0"
+               STDOUT_HAS "two: a to (2.500, 1.500), clearance 0.260 m, round b\nroute: 2.273 m, 5 pieces")
 comap_map_test(route_to_a_robot PROGRAM comap-route EXIT 0 ARGS ${study} --robot bluenao --to-robot orangenao --svg route.svg
                STDOUT_HAS "bluenao to orangenao at (1.800, 0.400)" "route: 1.514 m, 5 pieces" "ends at (1.600, 0.825), heading -1.131 rad"
                "moveTo(0, 0, -0.3258)    turn -18.7 deg" "moveTo(0.5651, 0, 0)    walk 0.565 m"
                FILE route.svg FILE_HAS "<svg" "route-arc" "clearance" "</svg>" NO_FILES "*.tmp*" STDERR_HAS "comap-route: wrote route.svg\n")
 comap_map_test(route_to_the_other_robot PROGRAM comap-route EXIT 0 ARGS ${study} --robot orangenao --to-robot bluenao
                STDOUT_HAS "route: 1.514 m, 5 pieces")
-comap_map_test(route_to_a_landmark PROGRAM comap-route EXIT 0 ARGS ${study} --robot bluenao --to-landmark 108
-               STDOUT_HAS "bluenao to landmark 108 at (1.230, 0.400)" "ends at (1.730, 0.400), heading 3.142 rad")
+comap_map_test(route_to_a_landmark PROGRAM comap-route EXIT 0 ARGS ${study} --robot bluenao --to-landmark 68
+               STDOUT_HAS "bluenao to landmark 68 at (1.110, 2.400)" "route: 1.349 m, 1 pieces" "ends at (1.110, 1.900), heading 1.571 rad")
+comap_map_test(route_to_a_landmark_a_robot_stands_at PROGRAM comap-route EXIT 1 ARGS ${study} --robot bluenao --to-landmark 108
+               STDERR_HAS "no route for bluenao to landmark 108 at (1.230, 0.400): orangenao in the way")
 comap_map_test(route_svg_to_standard_output PROGRAM comap-route EXIT 0 ARGS ${study} --robot bluenao --to-robot orangenao --svg -
                STDOUT_HAS "<svg" "</svg>" STDERR_HAS "route: 1.514 m" "comap-route: wrote standard output")
 comap_map_test(route_unsure_robot_keeps_farther PROGRAM comap-route EXIT 0
-               ARGS ${study} --robot bluenao --to 1.8,0.4 --sigma 0.02 STDOUT_HAS "clearance 0.300 m")
+               ARGS ${study} --robot bluenao --to-robot orangenao --sigma 0.02 STDOUT_HAS "clearance 0.300 m")
 comap_map_test(route_goal_in_a_wall PROGRAM comap-route EXIT 1 ARGS ${study} --robot bluenao --to 1.2,0.5 --svg route.svg
                STDOUT_EMPTY NO_FILES "route.svg"
                STDERR_HAS "comap-route: no route for bluenao to (1.200, 0.500): the goal is 0.030 m from the wall (1.230, 1.000)-(1.230, 0.000), within the clearance 0.260 m; nothing written")
-comap_map_test(route_too_wide PROGRAM comap-route EXIT 1 ARGS ${study} --robot bluenao --to 1.8,0.4 --radius 0.4
+comap_map_test(route_too_wide PROGRAM comap-route EXIT 1 ARGS ${study} --robot bluenao --to-robot orangenao --radius 0.4
                STDERR_HAS "comap-route: no route for bluenao" "within the clearance 0.450 m")
 comap_map_test(route_bad_scenario PROGRAM comap-route EXIT 2 ARGS bad.csv --robot bluenao --to 1,1 STDOUT_EMPTY
                SETUP "write:bad.csv:Type,ID,X,Y,Heading\nWall,0,0,two,0\n" STDERR_HAS "bad.csv:2:")
@@ -243,7 +256,7 @@ comap_map_test(route_radius_in_centimetres PROGRAM comap-route EXIT 2 ARGS ${stu
                STDERR_HAS "--radius wants metres in (0, 5], got '21'")
 comap_map_test(route_heading_in_degrees PROGRAM comap-route EXIT 2 ARGS ${study} --robot bluenao --to 1,1 --heading 90
                STDERR_HAS "--heading wants radians")
-comap_map_test(route_unwritable_svg PROGRAM comap-route EXIT 3 ARGS ${study} --robot bluenao --to 1.8,0.4 --svg missing-dir/r.svg
+comap_map_test(route_unwritable_svg PROGRAM comap-route EXIT 3 ARGS ${study} --robot bluenao --to-robot orangenao --svg missing-dir/r.svg
                STDERR_HAS "comap-route: cannot write missing-dir/r.svg (No such file or directory); nothing written")
 comap_map_test(route_help PROGRAM comap-route EXIT 0 ARGS --help STDOUT_HAS "usage: comap-route SCENARIO.csv" STDERR_EMPTY)
 

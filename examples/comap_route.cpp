@@ -24,8 +24,9 @@ constexpr const char* kUsage =
     "                   [--heading RAD] [--radius M] [--margin M] [--sigma M] [--k K] [--svg FILE]\n"
     "\n"
     "The shortest route of robot NAME of the scenario (its Robot row: where it stands and faces)\n"
-    "that keeps a clearance from every wall of the scenario and stays in its area (the largest\n"
-    "loop of its walls): straight legs and arcs round the wall ends. Prints the route's pieces,\n"
+    "that keeps a clearance from every wall of the scenario and from its other robots (a square of\n"
+    "the radius round each) and stays in its area (the largest loop of its walls): straight legs\n"
+    "and arcs round the wall ends. Prints the route's pieces,\n"
     "the waypoints to walk (map frame; each arc by tangents at most 1 cm outside it) and the\n"
     "moves NAO's ALMotion.moveTo(x, y, theta) takes for them (robot frame: turn, walk, turn).\n"
     "\n"
@@ -192,19 +193,39 @@ int main(int argc, char** argv) try {
     goals = comap::landmarkGoals<double>(scenario->walls, scenario->area, mark->p_map, arguments.options);
     std::snprintf(what, sizeof what, "landmark %lld at (%.3f, %.3f)", *arguments.to_landmark, mark->p_map.x(), mark->p_map.y());
   }
+  if (goals.empty()) {
+    command_line.say(std::string("no route for ") + robot->name + " to " + what +
+                     ": no place 0.5 m in front of it in the area that sees it; nothing written");
+    return 1;
+  }
+  // The other robots stand where they are: each a square of the robot radius round it (the one
+  // gone to is not one: its goal keeps clear of it).
+  std::vector<comap::Segment2<double>> walls = scenario->walls;
+  std::string obstacles;
+  for (const auto& other : scenario->robots) {
+    if (&other == robot || (arguments.to_robot && other.name == *arguments.to_robot)) continue;
+    for (const auto& side : comap::robotFootprint(other.T_map_robot, arguments.options.robot_radius)) walls.push_back(side);
+    obstacles += (obstacles.empty() ? "" : ", ") + other.name;
+  }
   const comap::Matrix2<double> covariance = arguments.sigma * arguments.sigma * comap::Matrix2<double>::Identity();
-  const auto route = comap::planRoute(scenario->walls, scenario->area, robot->T_map_robot, goals, arguments.options, covariance);
+  const auto route = comap::planRoute(walls, scenario->area, robot->T_map_robot, goals, arguments.options, covariance);
   if (!route) {
     if (route.error().error != comap::Error::kNoRoute) {
       command_line.say(arguments.scenario + ": " + comap::toString(route.error()));
       return tools::kExitBadInput;
     }
-    command_line.say("no route for " + robot->name + " to " + what + ": " + comap::toString(route.error()) + "; nothing written");
+    std::string reason = comap::toString(route.error());
+    if (!obstacles.empty() &&
+        comap::planRoute(scenario->walls, scenario->area, robot->T_map_robot, goals, arguments.options, covariance)) {
+      reason = obstacles + " in the way (without the other robots there is a route)";
+    }
+    command_line.say(std::string("no route for ") + robot->name + " to " + what + ": " + reason + "; nothing written");
     return 1;
   }
 
   std::FILE* const text = arguments.svg == "-" ? stderr : stdout;  // standard output carries the SVG alone
-  std::fprintf(text, "%s: %s to %s, clearance %.3f m\n", scenario->name.c_str(), robot->name.c_str(), what, route->clearance);
+  std::fprintf(text, "%s: %s to %s, clearance %.3f m%s\n", scenario->name.c_str(), robot->name.c_str(), what, route->clearance,
+               obstacles.empty() ? "" : (", round " + obstacles).c_str());
   std::fprintf(text, "route: %.3f m, %zu pieces (its end %.3f m away as the crow flies)\n", route->length, route->pieces.size(),
                (route->end.translation() - robot->T_map_robot.translation()).norm());
   for (const auto& piece : route->pieces) {
