@@ -59,15 +59,6 @@ struct Arguments {
   std::string svg;
 };
 
-/// A finite number, the whole of @p text.
-std::optional<double> numberOf(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size() || !std::isfinite(value)) return std::nullopt;
-  return value;
-}
-
 /// Parse the command line. @return the exit status to stop with, or nothing to go on
 std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& command_line, Arguments& arguments) {
   CLI::App& app = command_line.app();
@@ -93,13 +84,13 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   if (goals != 1) return command_line.fail("give one goal: --to X,Y, --to-landmark ID or --to-robot NAME");
   if (app.count("--to") > 0) {
     const std::size_t comma = to.find(',');
-    const auto x = comma == std::string::npos ? std::nullopt : numberOf(to.substr(0, comma));
-    const auto y = comma == std::string::npos ? std::nullopt : numberOf(to.substr(comma + 1));
+    const auto x = comma == std::string::npos ? std::nullopt : tools::finiteNumber(to.substr(0, comma));
+    const auto y = comma == std::string::npos ? std::nullopt : tools::finiteNumber(to.substr(comma + 1));
     if (!x || !y) return command_line.fail("--to wants X,Y in metres, two finite numbers, got '" + to + "'");
     arguments.to = comap::Vector2<double>(*x, *y);
   }
   if (app.count("--to-landmark") > 0) {
-    const auto id = numberOf(to_landmark);
+    const auto id = tools::finiteNumber(to_landmark);
     if (!id || *id != std::floor(*id) || *id <= 0 || *id > 9e15) {
       return command_line.fail("--to-landmark wants a landmark id (an integer > 0), got '" + to_landmark + "'");
     }
@@ -108,7 +99,7 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   if (app.count("--to-robot") > 0) arguments.to_robot = to_robot;
   if (app.count("--heading") > 0) {
     if (!arguments.to) return command_line.fail("--heading goes with --to (the other goals face what they go to)");
-    const auto value = numberOf(heading);
+    const auto value = tools::finiteNumber(heading);
     if (!value || std::abs(*value) > 2.0 * comap::pi<double>) {
       return command_line.fail("--heading wants radians in [-2 pi, 2 pi], got '" + heading + "' (degrees?)");
     }
@@ -117,7 +108,7 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   // Lengths in metres: a NAO is 0.21 m round; 21 would be centimetres.
   const auto length = [&](const char* name, const std::string& text, bool zero_allowed, double& into) -> std::optional<int> {
     if (app.count(name) == 0) return std::nullopt;
-    const auto value = numberOf(text);
+    const auto value = tools::finiteNumber(text);
     if (!value || *value < 0.0 || (*value == 0.0 && !zero_allowed) || *value > 5.0) {
       return command_line.fail(std::string(name) + " wants metres in " + (zero_allowed ? "[0" : "(0") + ", 5], got '" + text + "'");
     }
@@ -128,7 +119,7 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   if (const auto stop = length("--margin", margin, true, arguments.options.margin)) return stop;
   if (const auto stop = length("--sigma", sigma, true, arguments.sigma)) return stop;
   if (app.count("--k") > 0) {
-    const auto value = numberOf(k);
+    const auto value = tools::finiteNumber(k);
     if (!value || *value < 0.0 || *value > 10.0) return command_line.fail("--k wants a multiplier in [0, 10], got '" + k + "'");
     arguments.options.sigma_multiplier = *value;
   }

@@ -104,18 +104,6 @@ struct Arguments {
   tools::MapOutputs outputs;
 };
 
-/// @p text as a finite number, or nothing (the whole text, no trailing characters).
-std::optional<double> number(const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const double value = std::stod(text, &used);
-    if (used != text.size() || !std::isfinite(value)) return std::nullopt;
-    return value;
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
 std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& command_line, Arguments& arguments) {
   CLI::App& app = command_line.app();
   std::vector<std::string> camera, known, robots;
@@ -143,7 +131,7 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   arguments.camera_file = camera.front();
   arguments.known_file = known.front();
   if (app.count("--size") == 0) return command_line.fail("missing '--size METRES'");
-  const auto tag_size = number(size);
+  const auto tag_size = tools::finiteNumber(size);
   if (!tag_size || !(*tag_size > 0.0)) return command_line.fail("'--size " + size + "': expected a size > 0 in metres");
   if (*tag_size > 10.0) return command_line.fail("'--size " + size + "': a tag over 10 m? comap takes metres (0.16, not 160)");
   arguments.tag_size = *tag_size;
@@ -157,7 +145,7 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
     std::size_t start = 0;
     for (std::size_t comma = 0; comma != std::string::npos; start = comma + 1) {
       comma = mount.find(',', start);
-      const auto value = number(mount.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      const auto value = tools::finiteNumber(mount.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
       if (!value) return command_line.fail("'--mount " + mount + "': expected X,Y,Z or X,Y,Z,PITCH (metres, radians)");
       values.push_back(*value);
     }
@@ -168,12 +156,12 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
     for (std::size_t k = 0; k < values.size(); ++k) arguments.mount(static_cast<Eigen::Index>(k)) = values[k];
   }
   if (!pixel_sigma.empty()) {
-    const auto sigma = number(pixel_sigma);
+    const auto sigma = tools::finiteNumber(pixel_sigma);
     if (!sigma || !(*sigma > 0.0)) return command_line.fail("'--pixel-sigma " + pixel_sigma + "': expected a number > 0 [px]");
     arguments.pixel_sigma = *sigma;
   }
   if (!id_offset.empty()) {
-    const auto offset = number(id_offset);
+    const auto offset = tools::finiteNumber(id_offset);
     if (!offset || *offset < 0.0 || *offset != std::floor(*offset) || *offset > 1e9) {
       return command_line.fail("'--id-offset " + id_offset + "': expected a whole number >= 0");
     }
@@ -186,7 +174,7 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
     }
     ImageArgument image{value.substr(0, equals), value.substr(equals + 1)};
     if (const std::size_t at = image.file.rfind('@'); at != std::string::npos) {
-      const auto pan = number(image.file.substr(at + 1));
+      const auto pan = tools::finiteNumber(image.file.substr(at + 1));
       if (!pan || at == 0) return command_line.fail("'--robot " + value + "': expected NAME=IMAGE@PAN, PAN in radians");
       if (!(std::abs(*pan) <= comap::pi<double>)) {
         return command_line.fail("'--robot " + value + "': PAN must be within [-pi, pi] rad (given in degrees?)");

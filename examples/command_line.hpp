@@ -5,7 +5,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <utility>
@@ -14,6 +16,15 @@ namespace tools {
 
 /// The exit status of a bad command line or bad input, in every tool.
 inline constexpr int kExitBadInput = 2;
+
+/// @p text as a finite number, the whole of it (no trailing characters), or nothing.
+inline std::optional<double> finiteNumber(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size() || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
 
 class CommandLine {
  public:
