@@ -5,6 +5,7 @@
 #include <comap/core/angles.hpp>
 #include <comap/core/angular_size.hpp>
 #include <comap/core/area.hpp>
+#include <comap/core/command_response.hpp>
 #include <comap/core/correspondence.hpp>
 #include <comap/core/crlb.hpp>
 #include <comap/core/fit_test.hpp>
