@@ -39,7 +39,7 @@ const std::optional<Replay>& dataset7Replay() {
     if (const auto dataset = comap::io::readMrclamDataset(folder.string())) {
       if (const auto calibrated = comap::io::calibratedMrclamTrackOptions(*dataset, comap::io::MrclamSplit::kA)) {
         if (auto made = comap::io::mrclamTrajectoryProblem(*dataset, comap::io::MrclamSplit::kA, calibrated->noise,
-                                                           calibrated->odometry_noise)) {
+                                                           calibrated->odometry_noise, calibrated->command_responses)) {
           replay = Replay{std::move(*made), calibrated->solver};
         }
       }

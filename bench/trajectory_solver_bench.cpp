@@ -30,7 +30,7 @@ const std::optional<comap::io::MrclamTrajectoryProblem>& dataset7Problem(comap::
       if (const auto calibrated = comap::io::calibratedMrclamTrackOptions(*dataset, comap::io::MrclamSplit::kA)) {
         options = calibrated->solver;
         if (auto made = comap::io::mrclamTrajectoryProblem(*dataset, comap::io::MrclamSplit::kA, calibrated->noise,
-                                                           calibrated->odometry_noise)) {
+                                                           calibrated->odometry_noise, calibrated->command_responses)) {
           problem = std::move(*made);
         }
       }

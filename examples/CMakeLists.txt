@@ -286,7 +286,13 @@ comap_map_test(mrclam_malformed_noise_source PROGRAM comap-mrclam EXIT 2
 comap_map_test(mrclam_track_with_solver PROGRAM comap-mrclam EXIT 2 ARGS --track --dataset . --solver ml STDOUT_EMPTY
                STDERR_HAS "--track takes no --solver")
 comap_map_test(mrclam_bias_memory_without_track PROGRAM comap-mrclam EXIT 2 ARGS --dataset . --bias-memory 30 STDOUT_EMPTY
-               STDERR_HAS "--online, --lag and --bias-memory go with --track")
+               STDERR_HAS "--online, --commands-as-logged, --lag and --bias-memory go with --track")
+comap_map_test(mrclam_commands_as_logged_without_track PROGRAM comap-mrclam EXIT 2 ARGS --dataset . --commands-as-logged
+               STDOUT_EMPTY STDERR_HAS "--online, --commands-as-logged, --lag and --bias-memory go with --track")
+comap_map_test(mrclam_causal_without_online PROGRAM comap-mrclam EXIT 2 ARGS --track --dataset . --causal 10 STDOUT_EMPTY
+               STDERR_HAS "--causal goes with --track --online")
+comap_map_test(mrclam_causal_not_positive PROGRAM comap-mrclam EXIT 2 ARGS --track --online --dataset . --causal 0 STDOUT_EMPTY
+               STDERR_HAS "--causal must be a number of times from 1 to 10000")
 comap_map_test(mrclam_bias_memory_not_positive PROGRAM comap-mrclam EXIT 2 ARGS --track --online --dataset . --bias-memory 0
                STDOUT_EMPTY STDERR_HAS "--bias-memory must be a positive number of seconds, or inf")
 # Its runs on the whole of MR.CLAM Dataset 7 are tested in an optimized build: tests/data.

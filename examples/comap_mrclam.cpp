@@ -68,7 +68,9 @@ Options:
                    robot), both scored on a 10 Hz grid against the groundtruth (no sample across
                    a groundtruth gap over 0.25 s, none before a robot's first fix: their share
                    is reported). The noise models (range-bearing, odometry, sighting biases) are
-                   fitted on the split's known landmarks and the groundtruth, or on --noise-from.
+                   fitted on the split's known landmarks and the groundtruth, or on --noise-from,
+                   and so is how each robot carries out its velocity commands (a delay and a
+                   scale of v and w, printed on stderr), which every method dead-reckons.
                    A folder without RobotK_Groundtruth.dat is tracked and mapped, its robots
                    unscored (it needs --noise-from). --svg draws the estimated and true
                    trajectories over the map
@@ -76,9 +78,16 @@ Options:
                    fixed-lag smoother (method online): each 10 Hz sample scored with the
                    estimate it had at that time; its time per update (median, p99) and what
                    it held are printed on stderr
+  --causal N       with --online, also solve the batch on the data up to each of N random
+                   times (seed 1) and read it there, the best any causal estimate of the model
+                   can do, and print its median error beside the online and batch ones on
+                   stderr (one batch solve per time, about a second each)
   --lag S          the online smoother's lag [s] (default 2)
   --bias-memory S  the online smoother forgets a robot's sighting bias for a mark unseen
                    this long [s] (default 60; inf keeps every one, as the batch does)
+  --commands-as-logged
+                   with --track, dead-reckon the velocity commands as logged (no delay, no
+                   scale), as before that fit
   --calibrate      print the noise model fitted on --dataset and stop
   -h, --help       print this help and exit
 
@@ -99,6 +108,8 @@ struct Arguments {
   bool ellipses = false;
   bool track = false;
   bool online = false;
+  bool commands_as_logged = false;
+  int causal = 0;
   double lag = 2.0;
   double bias_memory = comap::FixedLagOptions<double>{}.bias_memory;
 };
@@ -122,15 +133,22 @@ std::optional<int> parseArguments(int argc, char** argv, tools::CommandLine& com
   app.add_flag("--calibrate", arguments.calibrate);
   app.add_flag("--track", arguments.track);
   app.add_flag("--online", arguments.online);
+  app.add_flag("--commands-as-logged", arguments.commands_as_logged);
   app.add_option("--lag", arguments.lag);
+  app.add_option("--causal", arguments.causal);
   app.add_option("--bias-memory", arguments.bias_memory);
   if (const auto stop = command_line.parse(argc, argv)) return stop;
   if (arguments.track && (app.count("--solver") > 0 || joint || arguments.calibrate || arguments.ellipses ||
                           !arguments.map_csv.empty())) {
     return command_line.fail("--track takes no --solver, --joint, --calibrate, --ellipses or --map-csv");
   }
-  if ((arguments.online || app.count("--lag") > 0 || app.count("--bias-memory") > 0) && !arguments.track) {
-    return command_line.fail("--online, --lag and --bias-memory go with --track");
+  if ((arguments.online || arguments.commands_as_logged || app.count("--lag") > 0 || app.count("--bias-memory") > 0) &&
+      !arguments.track) {
+    return command_line.fail("--online, --commands-as-logged, --lag and --bias-memory go with --track");
+  }
+  if (app.count("--causal") > 0 && !arguments.online) return command_line.fail("--causal goes with --track --online");
+  if (app.count("--causal") > 0 && !(arguments.causal >= 1 && arguments.causal <= 10000)) {
+    return command_line.fail("--causal must be a number of times from 1 to 10000");
   }
   if (!(arguments.lag > 0.0) || !std::isfinite(arguments.lag)) return command_line.fail("--lag must be a positive number of seconds");
   if (!(arguments.bias_memory > 0.0)) return command_line.fail("--bias-memory must be a positive number of seconds, or inf");
@@ -433,10 +451,26 @@ int main(int argc, char** argv) try {
     std::optional<comap::io::MrclamTracking> first;
     for (const auto& dataset : datasets) {
       for (const auto split : arguments.splits) {
-        const auto options = comap::io::calibratedMrclamTrackOptions(calibration ? *calibration : dataset, split);
+        const auto options =
+            comap::io::calibratedMrclamTrackOptions(calibration ? *calibration : dataset, split, !arguments.commands_as_logged);
         if (!options) {
           complain(comap::io::toString(options.error()) + (calibration ? "" : " (a dataset without groundtruth needs --noise-from)"));
           return kExitBadInput;
+        }
+        if (!options->command_responses.empty()) {
+          std::string responses;
+          for (std::size_t r = 0; r < options->command_responses.size(); ++r) {
+            const comap::CommandResponse& c = options->command_responses[r];
+            char text[96];
+            if (c.delay == 0.0 && c.v_scale == 1.0 && c.w_scale == 1.0) {
+              std::snprintf(text, sizeof text, "%srobot %zu as logged", r > 0 ? "; " : "", r + 1);
+            } else {
+              std::snprintf(text, sizeof text, "%srobot %zu %.3f s, v x%.3f, w x%.3f", r > 0 ? "; " : "", r + 1, c.delay, c.v_scale,
+                            c.w_scale);
+            }
+            responses += text;
+          }
+          std::fprintf(stderr, "commands carried out (split %s): %s\n", splitName(split), responses.c_str());
         }
         comap::io::MrclamTrackOptions track_options = *options;
         track_options.online = arguments.online;
@@ -459,6 +493,19 @@ int main(int argc, char** argv) try {
                        cost.median_us, cost.p99_us, cost.max_us, cost.frame_updates, cost.frame_median_us, cost.frame_p99_us,
                        held.window_keyframes, held.prior_variables, held.landmarks, held.odometry_held, double(held.bytes) / 1024.0,
                        held.marginalizations);
+        }
+        if (arguments.causal > 0) {
+          const auto compared = comap::io::compareMrclamCausal(dataset, track_options, arguments.causal);
+          if (!compared) {
+            complain(comap::io::toString(compared.error()));
+            return kExitBadInput;
+          }
+          std::fprintf(stderr,
+                       "causal %s split %s: %d times, %d samples: median online %.4f m, batch on the data up to each "
+                       "time %.4f m, batch %.4f m (online %.2fx, causal %.2fx the batch)\n",
+                       datasetName(dataset.folder).c_str(), splitName(split), compared->times, compared->samples,
+                       compared->online_median, compared->causal_median, compared->batch_median,
+                       compared->online_median / compared->batch_median, compared->causal_median / compared->batch_median);
         }
         if (!first) first = std::move(*tracking);
       }

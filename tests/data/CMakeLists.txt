@@ -33,7 +33,7 @@ if(EXISTS "${dataset7}/Barcodes.dat")
                  FILE_HAS "class=\"legend\"" ">robot 5"
                  STDOUT_HAS "dataset,split,method,robots,samples,localized_fraction,pos_rmse_m,pos_median_m,pos_p90_m,heading_median_deg,coverage95,map_mapped,map_unknown,map_mean_m\nDataset7,A,batch,5,"
                             "\nDataset7,A,ekf,5,"
-                 STDERR_HAS "comap-mrclam: wrote track.svg\n")
+                 STDERR_HAS "commands carried out (split A): robot 1 0." "comap-mrclam: wrote track.svg\n")
   # The snapshots: the table, the map CSV and the picture (the ellipses only with --ellipses).
   comap_map_test(mrclam_csv PROGRAM comap_data_mrclam TEST_PREFIX comap_data_ EXIT 0
                  ARGS --dataset "${dataset7}" --format csv --svg map.svg --map-csv map.csv

@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
@@ -71,6 +72,37 @@ TEST_CASE("Dataset 7: commands in time order with a few repeated times; the fitt
 }
 
 
+TEST_CASE("Dataset 7: each robot moves about 0.2 s after its command, at 0.87 to 0.93 of the speed asked (fitMrclamCommandResponses)" *
+          doctest::skip(!fs::exists(kDataset7))) {
+  const io::MrclamDataset& dataset = readDataset7Once();
+  const auto responses = io::fitMrclamCommandResponses(dataset);
+  REQUIRE(responses);
+  REQUIRE(responses->size() == 5);
+  for (std::size_t r = 0; r < responses->size(); ++r) {
+    const CommandResponse& c = (*responses)[r];
+    CAPTURE(r);
+    MESSAGE("robot " << r + 1 << ": delay " << c.delay << " s, v x" << c.v_scale << ", w x" << c.w_scale);
+    CHECK(c.delay >= 0.15);  // measured 0.195 to 0.265 s
+    CHECK(c.delay <= 0.30);
+    CHECK(c.v_scale >= 0.85);  // measured 0.872 to 0.909
+    CHECK(c.v_scale <= 0.95);
+    CHECK(c.w_scale >= 0.85);  // measured 0.883 to 0.932
+    CHECK(c.w_scale <= 0.95);
+  }
+  // Taken out of the commands, the 1 s windows' turn errors shrink by more than a third.
+  const auto as_logged = io::mrclamOdometrySamples(dataset, 1.0);
+  const auto carried_out = io::mrclamOdometrySamples(dataset, 1.0, *responses);
+  REQUIRE(as_logged);
+  REQUIRE(carried_out);
+  const auto rms_turn = [](const std::vector<OdometrySample<double>>& samples) {
+    double sum = 0.0;
+    for (const auto& sample : samples) sum += std::pow(odometrySampleError(sample)(2), 2);
+    return std::sqrt(sum / double(samples.size()));
+  };
+  MESSAGE("turn error RMS over 1 s: " << rms_turn(*as_logged) << " rad as logged, " << rms_turn(*carried_out) << " carried out");
+  CHECK(rms_turn(*carried_out) < 2.0 / 3.0 * rms_turn(*as_logged));  // measured 0.0308 against 0.0528 rad
+}
+
 TEST_CASE("Dataset 7: the odometry's errors repeat over seconds (mrclamOdometryRepeats)" * doctest::skip(!fs::exists(kDataset7))) {
   const io::MrclamDataset& dataset = readDataset7Once();
   const auto noise = io::fitMrclamOdometryNoise(dataset);
@@ -84,5 +116,19 @@ TEST_CASE("Dataset 7: the odometry's errors repeat over seconds (mrclamOdometryR
   CHECK((*repeats)(1) < 13.0);
   CHECK((*repeats)(2) > 2.0);
   CHECK((*repeats)(2) < 4.5);
+  // With the commands as carried out (fitMrclamCommandResponses), as calibratedMrclamTrackOptions
+  // fits them: the systematic part gone, the white model is tighter and what is left repeats over
+  // more of its variance.
+  const auto responses = io::fitMrclamCommandResponses(dataset);
+  REQUIRE(responses);
+  const auto carried_noise = io::fitMrclamOdometryNoise(dataset, 1.0, {}, *responses);
+  REQUIRE(carried_noise);
+  const auto carried = io::mrclamOdometryRepeats(dataset, *carried_noise, 1.0, 40.0, *responses);
+  REQUIRE(carried);
+  MESSAGE("carried out: forward, lateral, turn repeats " << carried->transpose());
+  CHECK((*carried)(0) > (*repeats)(0));
+  CHECK((*carried)(2) > (*repeats)(2));
+  CHECK((*carried)(2) < 6.0);
+  CHECK(carried_noise->alpha4 < noise->alpha4);  // the turn noise from turning shrinks
 }
 }  // TEST_SUITE

@@ -65,13 +65,13 @@ TEST_CASE("trackMrclam: Dataset 7 split A, every robot over the whole run, batch
   CHECK(batch.pos_median <= 0.5 * ekf.pos_median);
   CHECK(batch.pos_rmse <= 0.5 * ekf.pos_rmse);
   // Honest ellipses: the marginals count how the sighting and odometry errors repeat
-  // (calibrateMrclamErrorCorrelation, mrclamOdometryRepeats). Measured 0.933.
+  // (calibrateMrclamErrorCorrelation, mrclamOdometryRepeats). Measured 0.960.
   CHECK(batch.coverage95 >= 0.90);
   CHECK(batch.coverage95 <= 0.98);
   // Online: each sample scored with the fixed-lag smoother's estimate at its time (measured median
-  // 0.068 m, RMSE 0.116 m, heading 1.38 deg, coverage 0.936, map 0.036 m: each robot forgets its
-  // bias for a mark unseen for a minute, bias_memory; keeping every pair gives 0.067, 0.112,
-  // 1.24, 0.932 and 0.023 m, at 1.39 times the heap at 100 s instead of 1.11).
+  // 0.0625 m, RMSE 0.088 m, heading 1.13 deg, coverage 0.964, map 0.034 m: each robot forgets its
+  // bias for a mark unseen for a minute, bias_memory). Every method dead-reckons the commands as
+  // each robot carries them out (fitMrclamCommandResponses: as logged, the online median was 0.068 m).
   CHECK(online.method == "online");
   CHECK(online.localized_fraction >= 0.95);
   CHECK(online.pos_median <= 0.10);
@@ -82,7 +82,7 @@ TEST_CASE("trackMrclam: Dataset 7 split A, every robot over the whole run, batch
   CHECK(online.map_mapped == 10);
   CHECK(online.map_mean <= 0.045);
   CHECK(online.pos_median <= 0.5 * ekf.pos_median);
-  // Above 1.3 times the batch median (1.48): see the next test, no causal estimate of this model gets there.
+  // Above 1.3 times the batch median (1.39): see the next test, no causal estimate of this model gets there.
   CHECK(online.pos_median <= 1.6 * batch.pos_median);
   const auto& cost = tracking.online;
   MESSAGE("online: " << cost.updates << " updates, median " << cost.median_us << " us, p99 " << cost.p99_us << " us");
@@ -106,70 +106,17 @@ TEST_CASE("FixedLagSmoother on Dataset 7: as good as the best causal estimate, t
   // (which sees the future).
   const auto dataset = comap::io::readMrclamDataset(dataset7().string());
   REQUIRE(dataset);
-  const auto options = comap::io::calibratedMrclamTrackOptions(*dataset, comap::io::MrclamSplit::kA);
+  auto options = comap::io::calibratedMrclamTrackOptions(*dataset, comap::io::MrclamSplit::kA);
   REQUIRE(options);
-  auto problem = comap::io::mrclamTrajectoryProblem(*dataset, options->split, options->noise, options->odometry_noise);
-  REQUIRE(problem);
-  const auto& full = problem->problem;
-  std::vector<std::string> names;
-  for (std::size_t r = 0; r < full.robots.size(); ++r) names.push_back(std::to_string(r));
-  comap::FixedLagOptions<double> online_options;
-  online_options.trajectory = options->solver;
-  online_options.bias_memory = std::numeric_limits<double>::infinity();  // every bias pair kept: the batch's model
-  auto smoother = *comap::FixedLagSmoother<double>::make(full.known, names, online_options);
-  auto solver = options->solver;
-  solver.marginals = false;
-  const auto batch = comap::solveTrajectories(full, solver);
-  REQUIRE(batch);
-  const auto events = comap::trajectoryEvents(full);
-  std::mt19937 rng(7);
-  const double start = dataset->robots[0].groundtruth.front().time + 60.0;
-  std::vector<double> times;
-  times.reserve(12);
-  for (int i = 0; i < 12; ++i) times.push_back(std::uniform_real_distribution<double>(start, start + 780.0)(rng));
-  std::sort(times.begin(), times.end());
-  std::vector<double> online_errors, causal_errors, batch_errors;
-  std::size_t next = 0;
-  for (const double t : times) {
-    for (; next < events.size() && events[next].time <= t; ++next) REQUIRE(comap::feedEvent(smoother, full, events[next], names));
-    comap::TrajectoryProblem<double> prefix;
-    prefix.known = full.known;
-    for (const auto& run : full.robots) {
-      comap::RobotRun<double> cut;
-      for (const auto& frame : run.frames) {
-        if (frame.time <= t) cut.frames.push_back(frame);
-      }
-      std::vector<comap::Odometry<double>> increments;
-      for (const auto& o : run.odometry.increments()) {
-        if (o.t_end <= t) increments.push_back(o);
-      }
-      cut.odometry = *comap::OdometryChain<double>::make(increments);
-      prefix.robots.push_back(std::move(cut));
-    }
-    for (const auto& sighting : full.sightings) {
-      if (sighting.time <= t) prefix.sightings.push_back(sighting);
-    }
-    const auto causal = comap::solveTrajectories(prefix, solver);
-    REQUIRE(causal);
-    for (std::size_t r = 0; r < names.size(); ++r) {
-      const auto truth = comap::io::interpolateGroundtruth(dataset->robots[r].groundtruth, t, 0.25);
-      const auto a = smoother.poseAt(names[r], t);
-      const auto c = comap::poseAt(causal->robots[r], prefix.robots[r].odometry, std::min(t, prefix.robots[r].odometry.endTime()));
-      const auto b = comap::poseAt(batch->robots[r], full.robots[r].odometry, t);
-      if (!truth || !a || !c || !b) continue;
-      online_errors.push_back(std::hypot(a->T_map_robot.x - truth->x, a->T_map_robot.y - truth->y));
-      causal_errors.push_back(std::hypot(c->T_map_robot.x - truth->x, c->T_map_robot.y - truth->y));
-      batch_errors.push_back(std::hypot(b->T_map_robot.x - truth->x, b->T_map_robot.y - truth->y));
-    }
-  }
-  const double online_median = comap::io::detail::quantileOf(online_errors, 0.5);
-  const double causal_median = comap::io::detail::quantileOf(causal_errors, 0.5);
-  const double batch_median = comap::io::detail::quantileOf(batch_errors, 0.5);
-  MESSAGE(online_errors.size() << " samples: online median " << online_median << ", causal batch " << causal_median << ", batch "
-                               << batch_median);
-  CHECK(online_errors.size() >= 50);
-  CHECK(online_median <= 1.1 * causal_median);  // measured 0.0563 against 0.0560 (0.0511 with the default bias_memory)
-  CHECK(causal_median > batch_median);           // the future helps: 0.0470
+  options->online_bias_memory = std::numeric_limits<double>::infinity();  // every bias pair kept: the batch's model
+  const auto compared = comap::io::compareMrclamCausal(*dataset, *options, 12, 7);
+  REQUIRE(compared);
+  MESSAGE(compared->samples << " samples: online median " << compared->online_median << ", causal batch " << compared->causal_median
+                            << ", batch " << compared->batch_median);
+  CHECK(compared->samples >= 50);
+  CHECK(compared->online_median <= 1.1 * compared->causal_median);  // measured 0.0526 against 0.0526
+  CHECK(compared->causal_median > compared->batch_median);           // the future helps: 0.0453
+  CHECK(comap::test::errorOf(comap::io::compareMrclamCausal(*dataset, *options, 0)) == comap::Error::kEmptyInput);
 }
 
 }  // TEST_SUITE
@@ -188,8 +135,8 @@ TEST_CASE("trackMrclam: Dataset 7 split A with every error taken as white, the e
   const auto white = comap::io::trackMrclam(*dataset, *options);
   REQUIRE(white);
   MESSAGE("as white noise: median " << white->scores[0].pos_median << ", coverage95 " << white->scores[0].coverage95);
-  CHECK(white->scores[0].pos_median == doctest::Approx(0.0458).epsilon(0.01));  // the estimate is the same
-  CHECK(white->scores[0].coverage95 < 0.45);  // measured 0.381
+  CHECK(white->scores[0].pos_median == doctest::Approx(0.04494).epsilon(0.01).scale(0.0));  // the estimate is the same
+  CHECK(white->scores[0].coverage95 < 0.45);  // measured 0.304
 }
 
 TEST_CASE("calibrateMrclamErrorCorrelation: Dataset 7's sighting errors repeat over seconds" * doctest::skip(noDataset7())) {
@@ -217,7 +164,7 @@ TEST_CASE("trackMrclam: Dataset 7 split B" * doctest::skip(noDataset7())) {
   CHECK(tracking.scores[0].robots == 5);
   CHECK(tracking.scores[0].pos_median <= 0.08);
   CHECK(tracking.scores[0].map_mapped == 5);
-  CHECK(tracking.scores[0].coverage95 >= 0.90);  // measured 0.973
+  CHECK(tracking.scores[0].coverage95 >= 0.90);  // measured 0.978
   CHECK(tracking.scores[0].coverage95 <= 0.98);
 }
 

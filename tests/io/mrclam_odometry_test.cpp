@@ -4,6 +4,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <limits>
@@ -76,6 +77,64 @@ TEST_CASE("mrclamOdometrySamples and fitMrclamOdometryNoise on a small simulated
   CHECK(test::errorOf(io::mrclamOdometrySamples(dataset, 0.0)) == Error::kTimeOrder);
   CHECK(test::errorOf(io::fitMrclamOdometryNoise(dataset, -1.0)) == Error::kTimeOrder);
   CHECK(test::errorOf(io::fitMrclamOdometryNoise(io::MrclamDataset{}, 1.0)) == Error::kEmptyInput);
+}
+
+TEST_CASE("fitMrclamCommandResponses finds a simulated robot's delay and scales; mrclamVelocityCommands carries them out") {
+  io::MrclamDataset dataset;
+  io::MrclamRobot robot;
+  robot.subject = 1;
+  for (int k = 0; k <= 120; ++k) robot.odometry.push_back({0.5 * k, 0.1 + 0.001 * (k % 7), 0.4 * std::sin(0.3 * k)});
+  const auto logged = mrclamVelocityCommands(robot);
+  REQUIRE(logged);
+  // Groundtruth at 100 Hz: the commands carried out 0.2 s late at 0.9 and 0.8 of their speeds.
+  const auto carried = respondedCommands(*logged, {0.2, 0.9, 0.8});
+  REQUIRE(carried);
+  for (int k = 0; k <= 6000; ++k) {
+    const double t = 0.01 * k;
+    const auto odometry = integrateVelocityCommands(*carried, -1.0, t, OdometryNoise<double>::zero());
+    REQUIRE(odometry);
+    robot.groundtruth.push_back({t, odometry->delta.x, odometry->delta.y, odometry->delta.heading});
+  }
+  dataset.robots.push_back(robot);
+  io::MrclamRobot without_truth;  // left as logged
+  without_truth.subject = 2;
+  without_truth.odometry = robot.odometry;
+  without_truth.has_groundtruth = false;
+  dataset.robots.push_back(without_truth);
+  io::MrclamRobot too_short = robot;  // 5 s of groundtruth: too few spans, left as logged
+  too_short.subject = 3;
+  too_short.groundtruth.resize(501);
+  dataset.robots.push_back(too_short);
+  const auto responses = io::fitMrclamCommandResponses(dataset);
+  REQUIRE(responses);
+  REQUIRE(responses->size() == 3);
+  MESSAGE("fitted: delay " << (*responses)[0].delay << ", v " << (*responses)[0].v_scale << ", w " << (*responses)[0].w_scale);
+  CHECK(std::abs((*responses)[0].delay - 0.2) <= 0.0051);  // the grid's step, 5 ms
+  CHECK((*responses)[0].v_scale == doctest::Approx(0.9).epsilon(0.01).scale(0.0));
+  CHECK((*responses)[0].w_scale == doctest::Approx(0.8).epsilon(0.01).scale(0.0));
+  CHECK((*responses)[1].delay == 0.0);
+  CHECK((*responses)[1].v_scale == 1.0);
+  CHECK((*responses)[2].delay == 0.0);
+  CHECK((*responses)[2].w_scale == 1.0);
+  // Dead-reckoned as carried out, the odometry matches the groundtruth; as logged it does not.
+  io::MrclamDataset first_only;
+  first_only.robots = {dataset.robots[0]};
+  const auto fitted = io::mrclamOdometrySamples(first_only, 1.0, *responses);
+  const auto raw = io::mrclamOdometrySamples(first_only, 1.0);
+  REQUIRE(fitted);
+  REQUIRE(raw);
+  double worst_fitted = 0.0, worst_raw = 0.0;
+  for (const auto& sample : *fitted) worst_fitted = std::max(worst_fitted, odometrySampleError(sample).norm());
+  for (const auto& sample : *raw) worst_raw = std::max(worst_raw, odometrySampleError(sample).norm());
+  MESSAGE("largest 1 s error: " << worst_fitted << " carried out, " << worst_raw << " as logged");
+  CHECK(worst_fitted < 0.1 * worst_raw);
+  // A response that cannot be right names the robot.
+  const auto bad = mrclamVelocityCommands(robot, {0.2, -1.0, 1.0});
+  CHECK(test::errorOf(bad) == Error::kInvalidWeight);
+  CHECK(bad.error().message.find("robot 1") != std::string::npos);
+  CHECK(test::errorOf(io::fitMrclamCommandResponses(dataset, 0.0)) == Error::kTimeOrder);
+  CHECK(test::errorOf(io::fitMrclamCommandResponses(dataset, 1e-9)) == Error::kTimeOrder);  // not 10^12 spans
+  CHECK(test::errorOf(io::fitMrclamCommandResponses(dataset, std::nan(""))) == Error::kNonFiniteInput);
 }
 
 TEST_CASE("mrclamOdometryRepeats: a forward error that repeats as a first-order autoregression (phi = 0.5) gives n = 3") {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <comap/core/angles.hpp>
+#include <comap/core/command_response.hpp>
 #include <comap/core/odometry.hpp>
 #include <comap/core/odometry_chain.hpp>
 #include <comap/core/odometry_noise_fit.hpp>
@@ -18,6 +19,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace comap::io {
@@ -27,11 +29,12 @@ namespace comap::io {
 /// backwards, but robots 2 to 5 have 4, 7, 7 and 11 pairs of records at one timestamp, 6 of them
 /// differing in w (by at most 0.003 rad/s). Times that go backwards are never reordered here
 /// (readMrclamDataset() refuses a record earlier than the one before it, kTimeOrder, so a robot it
-/// read has none).
+/// read has none). With a @p response, the commands as the robot carried them out (respondedCommands()).
 /// @return the commands (strictly increasing times, checkVelocityCommands() holds), or a ParseError
 /// naming RobotK_Odometry.dat and the record: kTimeOrder (a time before the previous one),
-/// kNonFiniteInput
-inline Result<std::vector<VelocityCommand>, ParseError> mrclamVelocityCommands(const MrclamRobot& robot) {
+/// kNonFiniteInput; checkCommandResponse()'s errors naming the robot
+inline Result<std::vector<VelocityCommand>, ParseError> mrclamVelocityCommands(const MrclamRobot& robot,
+                                                                               const CommandResponse& response = {}) {
   const std::string file = "Robot" + std::to_string(robot.subject) + "_Odometry.dat";
   std::vector<VelocityCommand> commands;
   commands.reserve(robot.odometry.size());
@@ -52,7 +55,20 @@ inline Result<std::vector<VelocityCommand>, ParseError> mrclamVelocityCommands(c
       commands.push_back({record.time, record.v, record.w});
     }
   }
-  return commands;
+  auto responded = respondedCommands(commands, response);
+  if (!responded) {
+    return ParseError{responded.error(), file, 0, 0, "robot " + std::to_string(robot.subject) + ": command response: " + toString(responded.error())};
+  }
+  return std::move(*responded);
+}
+
+/// Each robot's CommandResponse, in dataset order (fewer entries than robots, or none: the rest as
+/// logged).
+using MrclamCommandResponses = std::vector<CommandResponse>;
+
+/// @brief Robot @p r's entry of @p responses, the identity past its end.
+inline CommandResponse responseOf(const MrclamCommandResponses& responses, std::size_t r) {
+  return r < responses.size() ? responses[r] : CommandResponse{};
 }
 
 /// @brief The groundtruth pose at @p time: linear in position and along the shorter arc in heading
@@ -80,16 +96,19 @@ inline std::optional<Pose2d> interpolateGroundtruth(const std::vector<MrclamPose
 /// @brief Odometry samples of every robot (odometrySample()): consecutive windows of @p window [s]
 /// from the later of its first groundtruth sample and first command to its last groundtruth sample,
 /// each kept when the groundtruth interpolates at both ends (interpolateGroundtruth(), 0.25 s gaps);
-/// truth = T_begin^-1 T_end of the groundtruth, odometry the commands dead-reckoned.
+/// truth = T_begin^-1 T_end of the groundtruth, odometry the commands dead-reckoned (as carried out by
+/// @p responses).
 /// @return the samples, or mrclamVelocityCommands()' error; kTimeOrder for a window <= 0,
 /// kNonFiniteInput for a non-finite one
 inline Result<std::vector<OdometrySample<double>>, ParseError> mrclamOdometrySamples(const MrclamDataset& dataset,
-                                                                                   double window = 1.0) {
+                                                                                   double window = 1.0,
+                                                                                   const MrclamCommandResponses& responses = {}) {
   if (!std::isfinite(window)) return ParseError{Error::kNonFiniteInput, dataset.folder, 0, 0, "window is not finite"};
   if (!(window > 0.0)) return ParseError{Error::kTimeOrder, dataset.folder, 0, 0, "window must be positive"};
   std::vector<OdometrySample<double>> samples;
-  for (const MrclamRobot& robot : dataset.robots) {
-    const auto commands = mrclamVelocityCommands(robot);
+  for (std::size_t r = 0; r < dataset.robots.size(); ++r) {
+    const MrclamRobot& robot = dataset.robots[r];
+    const auto commands = mrclamVelocityCommands(robot, responseOf(responses, r));
     if (!commands) return commands.error();
     if (commands->empty() || robot.groundtruth.empty()) continue;
     const double first = std::max(robot.groundtruth.front().time, commands->front().time);
@@ -108,12 +127,13 @@ inline Result<std::vector<OdometrySample<double>>, ParseError> mrclamOdometrySam
   return samples;
 }
 
-/// @brief fitOdometryNoise() of mrclamOdometrySamples(dataset, window).
+/// @brief fitOdometryNoise() of mrclamOdometrySamples(dataset, window, responses).
 /// @return the fitted noise, or the error of the samples (kTimeOrder, kNonFiniteInput; its message
 /// from mrclamOdometrySamples()) or of the fit (kEmptyInput: too few samples)
 inline Result<OdometryNoise<double>> fitMrclamOdometryNoise(const MrclamDataset& dataset, double window = 1.0,
-                                                            const OdometryNoiseFitOptions& options = {}) {
-  const auto samples = mrclamOdometrySamples(dataset, window);
+                                                            const OdometryNoiseFitOptions& options = {},
+                                                            const MrclamCommandResponses& responses = {}) {
+  const auto samples = mrclamOdometrySamples(dataset, window, responses);
   if (!samples) return samples.error().error;
   return fitOdometryNoise(*samples, options);
 }
@@ -127,11 +147,12 @@ inline Result<OdometryNoise<double>> fitMrclamOdometryNoise(const MrclamDataset&
 /// @p max_lag / window; out, per component n = 1 + 2 sum_k rho_k (at least 1), the variance of a
 /// long run's summed error over the white model's, summed by Geyer's initial positive sequence
 /// ("Practical Markov chain Monte Carlo", Statistical Science 7(4), 1992). (1, 1, 1) with fewer than
-/// 50 windows.
+/// 50 windows. The commands as carried out by @p responses.
 /// @return the repeats, or mrclamVelocityCommands()'s error; kTimeOrder for a window or lag <= 0,
 /// a window under 1 ms or a lag over 10^4 windows; kNonFiniteInput for a non-finite one
 inline Result<Vector3<double>, ParseError> mrclamOdometryRepeats(const MrclamDataset& dataset, const OdometryNoise<double>& noise,
-                                                                 double window = 1.0, double max_lag = 40.0) {
+                                                                 double window = 1.0, double max_lag = 40.0,
+                                                                 const MrclamCommandResponses& responses = {}) {
   if (!std::isfinite(window) || !std::isfinite(max_lag)) return ParseError{Error::kNonFiniteInput, dataset.folder, 0, 0, "window or lag is not finite"};
   if (!(window > 0.0) || !(max_lag > 0.0)) return ParseError{Error::kTimeOrder, dataset.folder, 0, 0, "window and lag must be positive"};
   if (window < 1e-3 || max_lag / window > 1e4) {
@@ -139,8 +160,9 @@ inline Result<Vector3<double>, ParseError> mrclamOdometryRepeats(const MrclamDat
   }
   // Per robot, the normalized errors of consecutive windows (nullopt where the groundtruth has a gap).
   std::vector<std::vector<std::optional<Vector3<double>>>> errors;
-  for (const MrclamRobot& robot : dataset.robots) {
-    const auto commands = mrclamVelocityCommands(robot);
+  for (std::size_t r = 0; r < dataset.robots.size(); ++r) {
+    const MrclamRobot& robot = dataset.robots[r];
+    const auto commands = mrclamVelocityCommands(robot, responseOf(responses, r));
     if (!commands) return commands.error();
     if (commands->empty() || robot.groundtruth.empty()) continue;
     const auto chain = odometryChainFromCommands(*commands, robot.groundtruth.back().time, noise);
@@ -207,6 +229,50 @@ inline Result<Vector3<double>, ParseError> mrclamOdometryRepeats(const MrclamDat
     repeats(static_cast<int>(c)) = std::max(sum, 1.0);
   }
   return repeats;
+}
+
+/// @brief Each robot's CommandResponse against its groundtruth: fitCommandResponse() of its logged
+/// commands on consecutive spans of @p window [s] (0.5 s: short enough that the delay shows, long
+/// enough that the groundtruth's noise averages) from its first command plus options.max_delay on,
+/// each kept where the groundtruth interpolates at both ends (interpolateGroundtruth(), 0.25 s gaps). A robot without groundtruth or commands, or
+/// with fewer than options.min_spans spans, is left as logged (the identity).
+/// @return the responses in dataset order, or a ParseError naming the robot: mrclamVelocityCommands()'s
+/// errors, fitCommandResponse()'s (kInvalidWeight: a scale the commands cannot explain; kTimeOrder:
+/// bad options); kTimeOrder for a window under 1 ms, kNonFiniteInput for a non-finite one
+inline Result<MrclamCommandResponses, ParseError> fitMrclamCommandResponses(const MrclamDataset& dataset, double window = 0.5,
+                                                                            const CommandResponseFitOptions& options = {}) {
+  if (!std::isfinite(window)) return ParseError{Error::kNonFiniteInput, dataset.folder, 0, 0, "window is not finite"};
+  if (!(window >= 1e-3)) return ParseError{Error::kTimeOrder, dataset.folder, 0, 0, "window must be at least 1 ms"};
+  MrclamCommandResponses responses;
+  for (const MrclamRobot& robot : dataset.robots) {
+    const auto commands = mrclamVelocityCommands(robot);
+    if (!commands) return commands.error();
+    if (commands->empty() || robot.groundtruth.empty() || !robot.has_groundtruth) {
+      responses.emplace_back();
+      continue;
+    }
+    std::vector<MotionSpan> spans;
+    // Every delay tried sees commands over the whole span.
+    const double first = std::max(robot.groundtruth.front().time, commands->front().time + std::max(options.max_delay, 0.0));
+    const double last = robot.groundtruth.back().time;
+    for (long k = 0;; ++k) {
+      const double t_begin = first + static_cast<double>(k) * window, t_end = t_begin + window;
+      if (!(t_end <= last)) break;
+      const auto begin = interpolateGroundtruth(robot.groundtruth, t_begin), end = interpolateGroundtruth(robot.groundtruth, t_end);
+      if (begin && end) spans.push_back({t_begin, t_end, begin->inverse() * *end});
+    }
+    if (spans.size() < static_cast<std::size_t>(std::max(options.min_spans, 1))) {
+      responses.emplace_back();
+      continue;
+    }
+    const auto fitted = fitCommandResponse(*commands, spans, options);
+    if (!fitted) {
+      return ParseError{fitted.error(), "Robot" + std::to_string(robot.subject) + "_Odometry.dat", 0, 0,
+                        "robot " + std::to_string(robot.subject) + ": cannot fit its command response: " + toString(fitted.error())};
+    }
+    responses.push_back(*fitted);
+  }
+  return responses;
 }
 
 }  // namespace comap::io

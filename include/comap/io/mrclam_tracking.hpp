@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <limits>
 #include <map>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -29,16 +30,18 @@ namespace comap::io {
 /// through `noise`, robot barcodes as sightings) and its odometry chain from the velocity commands.
 struct MrclamTrajectoryProblem {
   TrajectoryProblem<double> problem;
-  std::vector<std::vector<VelocityCommand>> commands;  ///< per robot, as logged
+  std::vector<std::vector<VelocityCommand>> commands;  ///< per robot, as carried out (the responses given; as logged without)
   int unknown_barcodes = 0;     ///< measurements of barcodes that belong to no subject
   int repeated_sightings = 0;   ///< a subject twice in one frame: the first kept
 };
 
 /// @brief The trajectory problem of @p dataset for @p split (see MrclamTrajectoryProblem).
+/// Odometry from each robot's commands as @p responses says it carries them out.
 /// @return mrclamVelocityCommands()'s errors, and odometryChainFromCommands()'s naming the odometry file
 inline Result<MrclamTrajectoryProblem, ParseError> mrclamTrajectoryProblem(const MrclamDataset& dataset, MrclamSplit split,
                                                                const RangeBearingNoise<double>& noise,
-                                                               const OdometryNoise<double>& odometry_noise) {
+                                                               const OdometryNoise<double>& odometry_noise,
+                                                               const MrclamCommandResponses& responses = {}) {
   MrclamTrajectoryProblem out;
   RangeBearingNoise<double> widened = noise;
   widened.bearing_sigma = std::hypot(noise.bearing_sigma, noise.bearing_common_sigma);
@@ -82,7 +85,7 @@ inline Result<MrclamTrajectoryProblem, ParseError> mrclamTrajectoryProblem(const
       }
       if (!frame.observations.empty()) run.frames.push_back(std::move(frame));
     }
-    auto commands = mrclamVelocityCommands(robot);
+    auto commands = mrclamVelocityCommands(robot, responseOf(responses, r));
     if (!commands) return commands.error();
     const double end = robot.measurements.empty() ? 0.0 : std::max(robot.measurements.back().time, commands->empty() ? 0.0 : commands->back().time);
     auto chain = odometryChainFromCommands(*commands, end, odometry_noise);
@@ -238,6 +241,9 @@ struct MrclamTrackOptions {
   MrclamSplit split = MrclamSplit::kA;
   RangeBearingNoise<double> noise;         ///< the sightings' noise (calibrateMrclamNoise on the split's known)
   OdometryNoise<double> odometry_noise;    ///< fitMrclamOdometryNoise
+  /// How each robot carries out its commands (fitMrclamCommandResponses; empty: as logged), robots
+  /// in dataset order: the odometry of every method (batch, online, EKF) is dead-reckoned from them.
+  MrclamCommandResponses command_responses;
   TrajectoryOptions<double> solver;
   double grid = 0.1;                       ///< scoring interval [s]
   double max_groundtruth_gap = 0.25;       ///< no sample across a longer groundtruth gap [s]
@@ -252,9 +258,11 @@ struct MrclamTrackOptions {
 /// landmarks (calibrateMrclamNoise), the odometry noise (fitMrclamOdometryNoise) and how its errors
 /// repeat (mrclamOdometryRepeats), the sighting biases' spread (calibrateMrclamSightingBiases) and
 /// how the sighting errors repeat over time (calibrateMrclamErrorCorrelation), all against its
-/// groundtruth.
+/// groundtruth; with @p with_command_responses first how each robot carries out its commands
+/// (fitMrclamCommandResponses), every odometry fit then on the commands as carried out.
 /// @return the fits' errors (a dataset without groundtruth cannot calibrate: kEmptyInput)
-inline Result<MrclamTrackOptions, ParseError> calibratedMrclamTrackOptions(const MrclamDataset& calibration, MrclamSplit split) {
+inline Result<MrclamTrackOptions, ParseError> calibratedMrclamTrackOptions(const MrclamDataset& calibration, MrclamSplit split,
+                                                                           bool with_command_responses = true) {
   MrclamTrackOptions options;
   options.split = split;
   const auto known = [split](int subject) { return isKnownInSplit(subject, split); };
@@ -264,13 +272,18 @@ inline Result<MrclamTrackOptions, ParseError> calibratedMrclamTrackOptions(const
                       std::string("cannot fit the range-bearing noise on the split's known landmarks: ") + toString(noise.error())};
   }
   options.noise = *noise;
-  const auto odometry = fitMrclamOdometryNoise(calibration);
+  if (with_command_responses) {
+    auto responses = fitMrclamCommandResponses(calibration);
+    if (!responses) return responses.error();
+    options.command_responses = std::move(*responses);
+  }
+  const auto odometry = fitMrclamOdometryNoise(calibration, 1.0, {}, options.command_responses);
   if (!odometry) {
     return ParseError{odometry.error(), calibration.folder, 0, 0,
                       std::string("cannot fit the odometry noise: ") + toString(odometry.error())};
   }
   options.odometry_noise = *odometry;
-  const auto repeats = mrclamOdometryRepeats(calibration, *odometry);
+  const auto repeats = mrclamOdometryRepeats(calibration, *odometry, 1.0, 40.0, options.command_responses);
   if (!repeats) return repeats.error();
   options.solver.odometry_repeats = *repeats;
   const auto [range_bias, bearing_bias] = calibrateMrclamSightingBiases(calibration, known);
@@ -348,6 +361,21 @@ inline std::vector<double> gridTimes(const std::vector<MrclamPose>& groundtruth,
 
 namespace detail {
 
+/// The FixedLagSmoother of trackMrclam()'s online replay over @p problem: the solver's factors,
+/// options.online_lag and online_bias_memory; @p names gets the robots' names, "0", "1", ...
+inline Result<FixedLagSmoother<double>, ParseError> onlineSmootherFor(const MrclamDataset& dataset, const TrajectoryProblem<double>& problem,
+                                                                      const MrclamTrackOptions& options, std::vector<std::string>& names) {
+  names.clear();
+  for (std::size_t r = 0; r < problem.robots.size(); ++r) names.push_back(std::to_string(r));
+  FixedLagOptions<double> online;
+  online.trajectory = options.solver;
+  online.lag = options.online_lag;
+  online.bias_memory = options.online_bias_memory;
+  auto smoother = FixedLagSmoother<double>::make(problem.known, names, online);
+  if (!smoother) return ParseError{smoother.error(), dataset.folder, 0, 0, std::string("online: ") + toString(smoother.error())};
+  return std::move(*smoother);
+}
+
 /// The online replay of trackMrclam(): every measurement fed in the order it becomes available,
 /// each (time, robot) of @p samples scored by poseAt() once everything up to its time was fed.
 /// @return the final map, or the first update the smoother refused (an input error)
@@ -356,13 +384,8 @@ inline Result<std::vector<JointLandmark<double>>, ParseError> replayOnline(const
                                                                     std::vector<std::pair<double, std::size_t>> samples, TrackScorer& scorer,
                                                                     MrclamOnlineCost& cost) {
   std::vector<std::string> names;
-  for (std::size_t r = 0; r < problem.robots.size(); ++r) names.push_back(std::to_string(r));
-  FixedLagOptions<double> online;
-  online.trajectory = options.solver;
-  online.lag = options.online_lag;
-  online.bias_memory = options.online_bias_memory;
-  auto smoother = FixedLagSmoother<double>::make(problem.known, names, online);
-  if (!smoother) return ParseError{smoother.error(), dataset.folder, 0, 0, std::string("online: ") + toString(smoother.error())};
+  auto smoother = onlineSmootherFor(dataset, problem, options, names);
+  if (!smoother) return smoother.error();
   const std::vector<TrajectoryEvent> events = trajectoryEvents(problem);
   std::sort(samples.begin(), samples.end());
   std::vector<double> all, frames;
@@ -411,7 +434,7 @@ inline Result<std::vector<JointLandmark<double>>, ParseError> replayOnline(const
 /// unscored.
 /// @return mrclamTrajectoryProblem()'s errors, and solveTrajectories()'s naming the dataset folder
 inline Result<MrclamTracking, ParseError> trackMrclam(const MrclamDataset& dataset, const MrclamTrackOptions& options = {}) {
-  auto problem = mrclamTrajectoryProblem(dataset, options.split, options.noise, options.odometry_noise);
+  auto problem = mrclamTrajectoryProblem(dataset, options.split, options.noise, options.odometry_noise, options.command_responses);
   if (!problem) return problem.error();
   auto solution = solveTrajectories(problem->problem, options.solver);
   if (!solution) return ParseError{solution.error(), dataset.folder, 0, 0, std::string("tracking: ") + toString(solution.error())};
@@ -495,5 +518,98 @@ inline Result<MrclamTracking, ParseError> trackMrclam(const MrclamDataset& datas
   return tracking;
 }
 
-}  // namespace comap::io
+/// What compareMrclamCausal() measured: position error medians over the same (time, robot) samples.
+struct MrclamCausalComparison {
+  int times = 0;    ///< times drawn
+  int samples = 0;  ///< (time, robot) pairs where the truth and all three estimates exist
+  double online_median = std::nan("");  ///< FixedLagSmoother, fed everything up to the time [m]
+  double causal_median = std::nan("");  ///< solveTrajectories() on the data up to the time, read there [m]
+  double batch_median = std::nan("");   ///< solveTrajectories() on the whole run [m]
+};
 
+/// @brief How close any causal estimate of the model can get: at @p times random times (uniform
+/// over robot 1's groundtruth less its first and last 60 s, std::mt19937 seeded with @p seed), the
+/// batch solved on the data up to the time and read there (the full-information estimate from the
+/// same data: the best a causal estimator of the model can do), the online smoother (lag and
+/// bias_memory from @p options) and the batch of the whole run, each scored against the groundtruth.
+/// Costs one batch solve per time (about 1 s each on Dataset 7, Release).
+/// @return mrclamTrajectoryProblem()'s and the solves' errors; kEmptyInput for times < 1 or a
+/// robot 1 without 120 s of groundtruth
+inline Result<MrclamCausalComparison, ParseError> compareMrclamCausal(const MrclamDataset& dataset, const MrclamTrackOptions& options,
+                                                                       int times, unsigned seed = 1) {
+  if (times < 1 || dataset.robots.empty() || dataset.robots[0].groundtruth.empty() ||
+      dataset.robots[0].groundtruth.back().time - dataset.robots[0].groundtruth.front().time <= 120.0) {
+    return ParseError{Error::kEmptyInput, dataset.folder, 0, 0, "the causal comparison needs times >= 1 and 120 s of robot 1's groundtruth"};
+  }
+  auto made = mrclamTrajectoryProblem(dataset, options.split, options.noise, options.odometry_noise, options.command_responses);
+  if (!made) return made.error();
+  const TrajectoryProblem<double>& full = made->problem;
+  std::vector<std::string> names;
+  auto smoother = detail::onlineSmootherFor(dataset, full, options, names);
+  if (!smoother) return smoother.error();
+  TrajectoryOptions<double> solver = options.solver;
+  solver.marginals = false;
+  const auto batch = solveTrajectories(full, solver);
+  if (!batch) return ParseError{batch.error(), dataset.folder, 0, 0, std::string("tracking: ") + toString(batch.error())};
+  std::mt19937 rng(seed);
+  const double first = dataset.robots[0].groundtruth.front().time + 60.0, last = dataset.robots[0].groundtruth.back().time - 60.0;
+  std::vector<double> at;
+  at.reserve(static_cast<std::size_t>(times));
+  for (int i = 0; i < times; ++i) at.push_back(std::uniform_real_distribution<double>(first, last)(rng));
+  std::sort(at.begin(), at.end());
+  const std::vector<TrajectoryEvent> events = trajectoryEvents(full);
+  std::vector<double> online_errors, causal_errors, batch_errors;
+  std::size_t next = 0;
+  for (const double t : at) {
+    for (; next < events.size() && events[next].time <= t; ++next) {
+      if (const Status fed = feedEvent(*smoother, full, events[next], names); !fed) {
+        return ParseError{fed.error(), dataset.folder, 0, 0, std::string("online: ") + toString(fed.error())};
+      }
+    }
+    TrajectoryProblem<double> prefix;
+    prefix.known = full.known;
+    for (const auto& run : full.robots) {
+      RobotRun<double> cut;
+      for (const auto& frame : run.frames) {
+        if (frame.time <= t) cut.frames.push_back(frame);
+      }
+      // Every increment up to t, the one under way at t cut there (its command was logged by then).
+      std::vector<Odometry<double>> increments;
+      for (const auto& o : run.odometry.increments()) {
+        if (o.t_end <= t) {
+          increments.push_back(o);
+        } else if (o.t_begin < t) {
+          increments.push_back(leadingFraction(o, (t - o.t_begin) / (o.t_end - o.t_begin)));
+        }
+      }
+      auto chain = OdometryChain<double>::make(increments);
+      if (!chain) return ParseError{chain.error(), dataset.folder, 0, 0, std::string("odometry: ") + toString(chain.error())};
+      cut.odometry = std::move(*chain);
+      prefix.robots.push_back(std::move(cut));
+    }
+    for (const auto& sighting : full.sightings) {
+      if (sighting.time <= t) prefix.sightings.push_back(sighting);
+    }
+    const auto causal = solveTrajectories(prefix, solver);
+    if (!causal) return ParseError{causal.error(), dataset.folder, 0, 0, std::string("causal: ") + toString(causal.error())};
+    for (std::size_t r = 0; r < names.size(); ++r) {
+      const auto truth = interpolateGroundtruth(dataset.robots[r].groundtruth, t, options.max_groundtruth_gap);
+      const auto a = smoother->poseAt(names[r], t);
+      const auto c = poseAt(causal->robots[r], prefix.robots[r].odometry, std::min(t, prefix.robots[r].odometry.endTime()));
+      const auto b = poseAt(batch->robots[r], full.robots[r].odometry, t);
+      if (!truth || !a || !c || !b) continue;
+      online_errors.push_back(std::hypot(a->T_map_robot.x - truth->x, a->T_map_robot.y - truth->y));
+      causal_errors.push_back(std::hypot(c->T_map_robot.x - truth->x, c->T_map_robot.y - truth->y));
+      batch_errors.push_back(std::hypot(b->T_map_robot.x - truth->x, b->T_map_robot.y - truth->y));
+    }
+  }
+  MrclamCausalComparison out;
+  out.times = times;
+  out.samples = static_cast<int>(online_errors.size());
+  out.online_median = detail::quantileOf(online_errors, 0.5);
+  out.causal_median = detail::quantileOf(causal_errors, 0.5);
+  out.batch_median = detail::quantileOf(batch_errors, 0.5);
+  return out;
+}
+
+}  // namespace comap::io
