@@ -51,18 +51,16 @@ inline Result<std::vector<VelocityCommand>> respondedCommands(const std::vector<
   if (const Status valid = checkCommandResponse(response); !valid) return valid.error();
   std::vector<VelocityCommand> out;
   out.reserve(commands.size());
-  for (const VelocityCommand& c : commands) out.push_back({c.time + response.delay, response.v_scale * c.v, response.w_scale * c.w});
-  // Commands closer than one ulp of time + delay (far out in time) can fall on one time: keep the later.
-  std::vector<VelocityCommand> merged;
-  merged.reserve(out.size());
-  for (const VelocityCommand& c : out) {
-    if (!merged.empty() && !(c.time > merged.back().time)) {
-      merged.back() = c;
+  for (const VelocityCommand& c : commands) {
+    const VelocityCommand carried{c.time + response.delay, response.v_scale * c.v, response.w_scale * c.w};
+    // Commands closer than one ulp of time + delay (far out in time) can fall on one time: keep the later.
+    if (!out.empty() && !(carried.time > out.back().time)) {
+      out.back() = carried;
     } else {
-      merged.push_back(c);
+      out.push_back(carried);
     }
   }
-  return merged;
+  return out;
 }
 
 /// A span of true motion: the robot's pose at t_end in its frame at t_begin (a groundtruth's

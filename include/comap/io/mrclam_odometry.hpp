@@ -93,6 +93,29 @@ inline std::optional<Pose2d> interpolateGroundtruth(const std::vector<MrclamPose
                 wrapAngle(before.heading + f * wrapAngle(after->heading - before.heading))};
 }
 
+namespace detail {
+
+/// The groundtruth's motion over consecutive windows of @p window [s] from @p first, while they end
+/// by its last sample: T_begin^-1 T_end (interpolateGroundtruth(), 0.25 s gaps), nullopt for a
+/// window across a gap. @pre first finite, window > 0
+inline std::vector<std::optional<MotionSpan>> groundtruthMotions(const std::vector<MrclamPose>& groundtruth, double first, double window) {
+  std::vector<std::optional<MotionSpan>> spans;
+  if (groundtruth.empty()) return spans;
+  for (long k = 0;; ++k) {
+    const double t_begin = first + static_cast<double>(k) * window, t_end = t_begin + window;
+    if (!(t_end <= groundtruth.back().time)) break;
+    const auto begin = interpolateGroundtruth(groundtruth, t_begin), end = interpolateGroundtruth(groundtruth, t_end);
+    if (begin && end) {
+      spans.emplace_back(MotionSpan{t_begin, t_end, begin->inverse() * *end});
+    } else {
+      spans.emplace_back();
+    }
+  }
+  return spans;
+}
+
+}  // namespace detail
+
 /// @brief Odometry samples of every robot (odometrySample()): consecutive windows of @p window [s]
 /// from the later of its first groundtruth sample and first command to its last groundtruth sample,
 /// each kept when the groundtruth interpolates at both ends (interpolateGroundtruth(), 0.25 s gaps);
@@ -112,15 +135,9 @@ inline Result<std::vector<OdometrySample<double>>, ParseError> mrclamOdometrySam
     if (!commands) return commands.error();
     if (commands->empty() || robot.groundtruth.empty()) continue;
     const double first = std::max(robot.groundtruth.front().time, commands->front().time);
-    const double last = robot.groundtruth.back().time;
-    for (long k = 0;; ++k) {
-      const double t_begin = first + static_cast<double>(k) * window;
-      const double t_end = t_begin + window;
-      if (t_end > last) break;
-      const auto begin = interpolateGroundtruth(robot.groundtruth, t_begin);
-      const auto end = interpolateGroundtruth(robot.groundtruth, t_end);
-      if (!begin || !end) continue;
-      const auto sample = odometrySample(*commands, t_begin, t_end, begin->inverse() * *end);
+    for (const auto& span : detail::groundtruthMotions(robot.groundtruth, first, window)) {
+      if (!span) continue;
+      const auto sample = odometrySample(*commands, span->t_begin, span->t_end, span->truth);
       if (sample) samples.push_back(*sample);
     }
   }
@@ -172,16 +189,17 @@ inline Result<Vector3<double>, ParseError> mrclamOdometryRepeats(const MrclamDat
     }
     std::vector<std::optional<Vector3<double>>> run;
     const double first = std::max(robot.groundtruth.front().time, commands->front().time);
-    for (long k = 0;; ++k) {
-      const double t_begin = first + static_cast<double>(k) * window, t_end = t_begin + window;
-      if (t_end > robot.groundtruth.back().time) break;
-      const auto begin = interpolateGroundtruth(robot.groundtruth, t_begin), end = interpolateGroundtruth(robot.groundtruth, t_end);
-      const auto odometry = chain->between(t_begin, t_end);
-      if (!begin || !end || !odometry) {
+    for (const auto& span : detail::groundtruthMotions(robot.groundtruth, first, window)) {
+      if (!span) {
+        run.emplace_back();  // a gap in the groundtruth
+        continue;
+      }
+      const auto odometry = chain->between(span->t_begin, span->t_end);
+      if (!odometry) {
         run.emplace_back();
         continue;
       }
-      const Pose2d truth = begin->inverse() * *end;
+      const Pose2d& truth = span->truth;
       const Vector3<double> e(odometry->delta.x - truth.x, odometry->delta.y - truth.y, wrapAngle(odometry->delta.heading - truth.heading));
       run.emplace_back(e.cwiseQuotient(odometry->covariance.diagonal().cwiseSqrt()));
     }
@@ -251,15 +269,11 @@ inline Result<MrclamCommandResponses, ParseError> fitMrclamCommandResponses(cons
       responses.emplace_back();
       continue;
     }
-    std::vector<MotionSpan> spans;
     // Every delay tried sees commands over the whole span.
     const double first = std::max(robot.groundtruth.front().time, commands->front().time + std::max(options.max_delay, 0.0));
-    const double last = robot.groundtruth.back().time;
-    for (long k = 0;; ++k) {
-      const double t_begin = first + static_cast<double>(k) * window, t_end = t_begin + window;
-      if (!(t_end <= last)) break;
-      const auto begin = interpolateGroundtruth(robot.groundtruth, t_begin), end = interpolateGroundtruth(robot.groundtruth, t_end);
-      if (begin && end) spans.push_back({t_begin, t_end, begin->inverse() * *end});
+    std::vector<MotionSpan> spans;
+    for (const auto& span : detail::groundtruthMotions(robot.groundtruth, first, window)) {
+      if (span) spans.push_back(*span);
     }
     if (spans.size() < static_cast<std::size_t>(std::max(options.min_spans, 1))) {
       responses.emplace_back();
