@@ -82,7 +82,9 @@ TEST_CASE("trackMrclam: Dataset 7 split A, every robot over the whole run, batch
   CHECK(online.map_mapped == 10);
   CHECK(online.map_mean <= 0.045);
   CHECK(online.pos_median <= 0.5 * ekf.pos_median);
-  // Above 1.3 times the batch median (1.39): see the next test, no causal estimate of this model gets there.
+  // Above 1.3 times the batch median (1.39): the smoother is at the best causal estimate of this model
+  // (the next test), which is itself 1.42 times the batch over 200 times (comap-mrclam --causal 200,
+  // docs/trajectories.md).
   CHECK(online.pos_median <= 1.6 * batch.pos_median);
   const auto& cost = tracking.online;
   MESSAGE("online: " << cost.updates << " updates, median " << cost.median_us << " us, p99 " << cost.p99_us << " us");
